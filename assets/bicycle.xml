@@ -1,0 +1,41 @@
+<mujoco model="bicycle">
+  <compiler angle="radian" inertiafromgeom="false" />
+  <option timestep="0.00025" impratio="100" tolerance="1e-10" integrator="implicitfast" cone="elliptic" iterations="50" gravity="0 0 -9.81" />
+  <default>
+    <geom contype="0" conaffinity="0" />
+    <default class="visual">
+      <geom group="2" rgba="0.25 0.3 0.35 1" />
+    </default>
+    <default class="tyre">
+      <geom type="ellipsoid" group="3" rgba="0.1 0.1 0.1 1" />
+    </default>
+  </default>
+  <worldbody>
+    <body name="rear_frame" pos="0 0 0.3">
+      <inertial pos="0.3 0 0.6000000000000001" mass="85" fullinertia="9.2 11 2.8 0 -2.4 0" />
+      <joint name="rear_frame" type="free" />
+      <geom name="rear_frame_tube" class="visual" size="0.02 0.47681" pos="0.456122 0 0.138927" quat="0.595245 0 -0.803544 0" type="capsule" />
+      <geom name="seat_tube" class="visual" size="0.02 0.33541" pos="0.15 0 0.3" quat="0.229753 0 -0.973249 0" type="capsule" />
+      <camera name="track" quat="0.755334 0.580034 -0.185769 -0.241913" pos="-2.5 -3.5 1.2" mode="trackcom" />
+      <body name="rear_wheel" pos="0 0 0">
+        <inertial pos="0 0 0" mass="2" diaginertia="0.0603 0.12 0.0603" />
+        <joint name="rear_wheel" axis="0 1 0" pos="0 0 0" />
+        <geom name="rear_tyre" class="tyre" size="0.3 0.001 0.3" />
+      </body>
+      <body name="front_frame" pos="1.02 0 0.04999999999999999">
+        <inertial pos="-0.12 0 0.35" mass="4" fullinertia="0.05892 0.06 0.00708 0 0.00756 0" />
+        <joint name="steer" pos="-0.030501739376184833 0 -0.00991061589268527" axis="0.3090169943749474 0 -0.9510565162951535" />
+        <geom name="fork" class="visual" size="0.015 0.126024" pos="-0.053878 0 0.113927" quat="0.219083 0 0.975706 0" type="capsule" />
+        <body name="front_wheel" pos="0 0 0">
+          <inertial pos="0 0 0" mass="3" diaginertia="0.1405 0.28 0.1405" />
+          <joint name="front_wheel" axis="0 1 0" pos="0 0 0" />
+          <geom name="front_tyre" class="tyre" size="0.35 0.001 0.35" />
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <general name="pedal" joint="rear_wheel" ctrlrange="-50 50" ctrllimited="true" />
+    <general name="steer" joint="steer" ctrlrange="-20 20" ctrllimited="true" />
+  </actuator>
+</mujoco>

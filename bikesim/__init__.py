@@ -1,0 +1,12 @@
+"""bikesim: two-wheeled vehicles in MuJoCo, proven against the Whipple–Carvallo benchmark.
+
+The parameter set (:mod:`bikesim.parameters`, Meijaard et al. 2007 symbols) is the
+single source of truth: it generates the MuJoCo model (:mod:`bikesim.model`) and
+the analytic reference (:mod:`bikesim.reference`, which never imports mujoco).
+"""
+
+from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters, load_parameters
+
+__version__ = "0.1.0"
+
+__all__ = ["BENCHMARK", "ParameterError", "WhippleParameters", "__version__", "load_parameters"]

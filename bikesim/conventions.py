@@ -1,0 +1,135 @@
+"""Frames, signs and coordinate conversions — the one place where they are written.
+
+Two frames are used in bikesim:
+
+* **Meijaard frame** (the parameters, the reference models): origin at the rear
+  contact point, x forward, y right, z down.  Lean φ positive to the right, steer
+  δ positive to the right, yaw ψ about z (down), pitch θ about y (right); the
+  rear frame orientation is ``R = Rz(ψ) Rx(φ) Ry(θ)`` (yaw, then roll, then pitch).
+* **MuJoCo frame** (the MJCF model, the simulation): x forward, y left, z up;
+  the same physical axes turned by π about x: ``p_mujoco = T p_meijaard`` with
+  ``T = diag(1, -1, -1)``.
+
+In the MJCF model the rear frame body carries the free joint, its origin is the
+rear wheel centre and its axes are the world axes in the upright, zero-steer,
+zero-pitch configuration.  The signs of the joints are chosen so that
+
+* the steer hinge axis points *down* the steer axis, so ``qpos[steer] = δ``;
+* the wheel hinge axes point along +y (left), so a positive wheel rate rolls the
+  bicycle forward; Meijaard's wheel angles are ``θ_R = -qpos[rear_wheel]`` and
+  ``θ_F = -qpos[front_wheel]`` (he has v = -r_R θ̇_R);
+* the MuJoCo roll, yaw and pitch of the rear frame are φ, -ψ and -θ.
+
+Nothing outside this module converts between the two frames.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+#: Meijaard → MuJoCo axes (and back: T is its own inverse).
+T_MEIJAARD_TO_MUJOCO = np.diag([1.0, -1.0, -1.0])
+
+
+def point_to_mujoco(x: float, y: float, z: float) -> FloatArray:
+    """A point or vector given in the Meijaard frame, in the MuJoCo frame."""
+    return T_MEIJAARD_TO_MUJOCO @ np.array([x, y, z], dtype=float)
+
+
+def inertia_to_mujoco(ixx: float, iyy: float, izz: float, ixz: float) -> FloatArray:
+    """An x–z symmetric inertia tensor (Meijaard axes) as MJCF ``fullinertia``.
+
+    Returns ``[ixx, iyy, izz, ixy, ixz, iyz]`` in the MuJoCo axes: ``T I Tᵀ``
+    flips the sign of the xz product because T flips z but not x.
+    """
+    tensor = np.array([[ixx, 0.0, ixz], [0.0, iyy, 0.0], [ixz, 0.0, izz]])
+    t = T_MEIJAARD_TO_MUJOCO @ tensor @ T_MEIJAARD_TO_MUJOCO.T
+    return np.array([t[0, 0], t[1, 1], t[2, 2], t[0, 1], t[0, 2], t[1, 2]])
+
+
+def steer_axis_mujoco(lam: float) -> FloatArray:
+    """Unit vector down the steer axis in the MuJoCo frame (the steer hinge axis).
+
+    Down the axis, x grows (the axis is tilted back by λ): Meijaard
+    ``(sin λ, 0, cos λ)``; positive rotation about it steers to the right.
+    """
+    return point_to_mujoco(math.sin(lam), 0.0, math.cos(lam))
+
+
+#: Wheel spin axis in the wheel bodies' frames (MuJoCo): positive rate rolls forward.
+WHEEL_AXIS_MUJOCO = np.array([0.0, 1.0, 0.0])
+
+
+def quat_from_yaw_roll_pitch(psi: float, phi: float, theta: float) -> FloatArray:
+    """MuJoCo quaternion (w, x, y, z) of the rear frame from Meijaard yaw, lean, pitch."""
+    qz = np.array([math.cos(-psi / 2), 0.0, 0.0, math.sin(-psi / 2)])
+    qx = np.array([math.cos(phi / 2), math.sin(phi / 2), 0.0, 0.0])
+    qy = np.array([math.cos(-theta / 2), 0.0, math.sin(-theta / 2), 0.0])
+    return _qmul(_qmul(qz, qx), qy)
+
+
+def yaw_roll_pitch_from_matrix(xmat: FloatArray) -> tuple[float, float, float]:
+    """Meijaard (ψ, φ, θ) from the rear frame's MuJoCo rotation matrix (3×3 or flat 9).
+
+    With ``R = Rz(a) Rx(φ) Ry(b)`` in MuJoCo axes (a = -ψ, b = -θ):
+    ``R[2,1] = sin φ``, ``R[0,1] = -sin a cos φ``, ``R[2,0] = -sin b cos φ``.
+    """
+    r = np.asarray(xmat, dtype=float).reshape(3, 3)
+    phi = math.asin(max(-1.0, min(1.0, r[2, 1])))
+    a = math.atan2(-r[0, 1], r[1, 1])
+    b = math.atan2(-r[2, 0], r[2, 2])
+    return -a, phi, -b
+
+
+def yaw_roll_pitch_rates(
+    angles: tuple[float, float, float], omega_body: FloatArray
+) -> tuple[float, float, float]:
+    """Meijaard (ψ̇, φ̇, θ̇) from the rear frame's body-frame angular velocity (MuJoCo axes).
+
+    For ``R = Rz(a) Rx(φ) Ry(b)`` the body rate is
+    ``ω = ȧ Ry(b)ᵀ Rx(φ)ᵀ e_z + φ̇ Ry(b)ᵀ e_x + ḃ e_y``; this inverts it.
+    """
+    _, phi, theta = angles
+    b = -theta
+    sb, cb, cphi, sphi = math.sin(b), math.cos(b), math.cos(phi), math.sin(phi)
+    wx, wy, wz = (float(v) for v in omega_body)
+    # Ry(b)ᵀ Rx(φ)ᵀ e_z = (-sin b cos φ, sin φ, cos b cos φ);  Ry(b)ᵀ e_x = (cos b, 0, sin b).
+    a_dot = (wz * cb - wx * sb) / cphi
+    phi_dot = wx * cb + wz * sb
+    b_dot = wy - a_dot * sphi
+    return -a_dot, phi_dot, -b_dot
+
+
+def body_rate_from_yaw_roll_pitch_rates(
+    angles: tuple[float, float, float], rates: tuple[float, float, float]
+) -> FloatArray:
+    """Inverse of :func:`yaw_roll_pitch_rates`: body-frame angular velocity (MuJoCo axes)."""
+    _, phi, theta = angles
+    b = -theta
+    a_dot, phi_dot, b_dot = -rates[0], rates[1], -rates[2]
+    sb, cb, cphi, sphi = math.sin(b), math.cos(b), math.cos(phi), math.sin(phi)
+    return np.array(
+        [
+            -a_dot * sb * cphi + phi_dot * cb,
+            a_dot * sphi + b_dot,
+            a_dot * cb * cphi + phi_dot * sb,
+        ]
+    )
+
+
+def _qmul(a: FloatArray, b: FloatArray) -> FloatArray:
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ]
+    )

@@ -1,0 +1,51 @@
+"""Standard uncontrolled runs used to measure rolling quality (slip, energy)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bikesim.model import ModelOptions
+from bikesim.parameters import BENCHMARK, WhippleParameters
+from bikesim.sim import Simulation, UprightState
+
+
+@dataclass(frozen=True)
+class RollingRun:
+    """Result of :func:`kick_run`."""
+
+    mode: str
+    timestep: float
+    duration: float
+    max_slip_speed: float
+    """Largest horizontal slip speed of either tyre at its contact [m/s]."""
+    energy_drift: float
+    """max_t |E(t) − E(0)| / E(0), E kinetic + gravitational (zero at the floor)."""
+    final_lean: float
+    final_speed: float
+
+
+def kick_run(
+    params: WhippleParameters = BENCHMARK,
+    mode: str = "fast",
+    options: ModelOptions | None = None,
+    speed: float = 5.0,
+    lean_rate: float = 0.5,
+    duration: float = 10.0,
+    sample_every: int = 1,
+) -> RollingRun:
+    """Upright at ``speed`` with a lean-rate kick, no actuation, for ``duration`` seconds.
+
+    The Meijaard (2007) Fig. 4-style test: 5 m/s lies in the self-stable range,
+    so the bicycle recovers; no energy source or sink exists in the Whipple model.
+    """
+    sim = Simulation(params, mode=mode, options=options)
+    sim.set_upright(UprightState(speed=speed, lean_rate=lean_rate))
+    e0 = sim.energy()
+    slip, drift = 0.0, 0.0
+    for _ in range(round(duration / sim.timestep) // sample_every):
+        sim.step(sample_every)
+        slip = max(slip, float(np.max(sim.slip_speeds())))
+        drift = max(drift, abs(sim.energy() - e0) / e0)
+    return RollingRun(mode, sim.timestep, sim.time, slip, drift, sim.lean(), sim.forward_speed())

@@ -1,0 +1,305 @@
+"""The Whipple–Carvallo bicycle parameter set: the single source of truth.
+
+Every model in bikesim — the linear reference, the MuJoCo model — is generated
+from one :class:`WhippleParameters` object.  Its fields are exactly the 25
+geometric and mass symbols of Meijaard et al. (2007), Table 1, plus gravity
+``g`` (26 in all), with the names used by the ``bicycleparameters`` package.
+
+Units are SI.  Positions and inertia components are expressed in the paper's
+axes: origin at the rear-wheel contact point in the upright, zero-steer
+configuration, x forward, y to the right, z down (so points above the ground
+have negative z).  Inertia tensors are about each body's centre of mass, and the
+products of inertia are tensor components (``I_xz = -∫ x z dm``) in those axes.
+
+References
+----------
+J. P. Meijaard, J. M. Papadopoulos, A. Ruina, A. L. Schwab, "Linearized dynamics
+equations for the balance and steer of a bicycle: a benchmark and review",
+Proc. R. Soc. A 463 (2007) 1955–1982, doi:10.1098/rspa.2007.1857.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import numbers
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "BENCHMARK",
+    "PRESETS",
+    "ParameterError",
+    "WhippleParameters",
+    "load_parameters",
+    "resolve_parameters",
+    "save_parameters",
+]
+
+#: Relative tolerance of the inertia triangle inequality.  The benchmark wheels
+#: are within 0.5 % of the thin-disk limit I_yy = 2 I_xx, so the rule is applied
+#: with the equality allowed up to floating-point round-off.
+_TRIANGLE_RTOL = 1e-12
+
+
+class ParameterError(ValueError):
+    """A parameter set that breaks a rule; the message names the field and the rule."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class WhippleParameters:
+    """Parameters of the Whipple–Carvallo bicycle in Meijaard et al. (2007) symbols.
+
+    Axes: x forward, y right, z down, origin at the rear contact point; SI units.
+    Construction validates every rule (see :meth:`validate`) and raises
+    :class:`ParameterError`; nothing is clamped.  Make variants with
+    :func:`dataclasses.replace`.
+    """
+
+    w: float
+    """Wheel base: distance between the two wheel contact points [m]; > 0."""
+    c: float
+    """Trail: ground point of the steer axis minus the front contact point, along x [m];
+    positive when the steer axis meets the ground ahead of the front contact."""
+    lam: float
+    """Steer axis tilt λ = π/2 − head angle [rad]; positive leaning the axis backwards;
+    |λ| < π/2."""
+    g: float
+    """Gravitational acceleration, acting along +z (down) [m/s²]; > 0."""
+    rR: float
+    """Rear wheel radius [m]; > 0."""
+    mR: float
+    """Rear wheel mass [kg]; > 0."""
+    IRxx: float
+    """Rear wheel moment of inertia about a diameter (I_Rzz = I_Rxx) [kg m²]; > 0."""
+    IRyy: float
+    """Rear wheel moment of inertia about its axle [kg m²]; > 0, ≤ 2 I_Rxx."""
+    xB: float
+    """Rear body and frame assembly B: centre of mass x [m]."""
+    zB: float
+    """Rear body B: centre of mass z [m]; negative above the ground."""
+    mB: float
+    """Rear body B mass, including the rigid rider [kg]; > 0."""
+    IBxx: float
+    """Rear body B inertia about its centre of mass, xx component [kg m²]."""
+    IByy: float
+    """Rear body B inertia, yy component [kg m²]."""
+    IBzz: float
+    """Rear body B inertia, zz component [kg m²]."""
+    IBxz: float
+    """Rear body B inertia, xz tensor component in the x-forward, z-down axes [kg m²]."""
+    xH: float
+    """Front handlebar and fork assembly H: centre of mass x [m]."""
+    zH: float
+    """Front assembly H: centre of mass z [m]; negative above the ground."""
+    mH: float
+    """Front assembly H mass [kg]; > 0."""
+    IHxx: float
+    """Front assembly H inertia about its centre of mass, xx component [kg m²]."""
+    IHyy: float
+    """Front assembly H inertia, yy component [kg m²]."""
+    IHzz: float
+    """Front assembly H inertia, zz component [kg m²]."""
+    IHxz: float
+    """Front assembly H inertia, xz tensor component in the x-forward, z-down axes [kg m²]."""
+    rF: float
+    """Front wheel radius [m]; > 0."""
+    mF: float
+    """Front wheel mass [kg]; > 0."""
+    IFxx: float
+    """Front wheel moment of inertia about a diameter (I_Fzz = I_Fxx) [kg m²]; > 0."""
+    IFyy: float
+    """Front wheel moment of inertia about its axle [kg m²]; > 0, ≤ 2 I_Fxx."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            # numbers.Real admits int, float and numpy scalars; bool is excluded on purpose.
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ParameterError(f"{f.name}: must be a real number, got {type(value).__name__} {value!r}")
+            try:
+                number = float(value)
+            except OverflowError:
+                raise ParameterError(f"{f.name}: must be finite, got {value!r}") from None
+            if not math.isfinite(number):
+                raise ParameterError(f"{f.name}: must be finite, got {value!r}")
+            object.__setattr__(self, f.name, number)
+        self.validate()
+
+    # -- validation ---------------------------------------------------------------
+
+    def validate(self) -> None:
+        """Check every rule; raise :class:`ParameterError` naming the field and the rule."""
+        for name in ("w", "g", "rR", "rF", "mR", "mB", "mH", "mF"):
+            if getattr(self, name) <= 0.0:
+                raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)!r}")
+        if not abs(self.lam) < math.pi / 2:
+            raise ParameterError(f"lam: steer axis tilt must satisfy |lam| < pi/2, got {self.lam!r}")
+        for body in ("R", "F"):
+            ixx, iyy = getattr(self, f"I{body}xx"), getattr(self, f"I{body}yy")
+            _check_inertia(f"I{body}xx, I{body}yy", ((ixx, 0.0, 0.0), (0.0, iyy, 0.0), (0.0, 0.0, ixx)))
+        for body in ("B", "H"):
+            ixx, iyy, izz, ixz = (getattr(self, f"I{body}{k}") for k in ("xx", "yy", "zz", "xz"))
+            _check_inertia(
+                f"I{body}xx, I{body}yy, I{body}zz, I{body}xz",
+                ((ixx, 0.0, ixz), (0.0, iyy, 0.0), (ixz, 0.0, izz)),
+            )
+        self._validate_geometry()
+
+    def _validate_geometry(self) -> None:
+        # Wheels overlap when their centres are closer than the sum of the radii.
+        centre_distance = math.hypot(self.w, self.rF - self.rR)
+        if centre_distance <= self.rR + self.rF:
+            raise ParameterError(
+                "w: the wheels overlap: the distance between the wheel centres "
+                f"({centre_distance:.6g} m) must exceed rR + rF ({self.rR + self.rF:.6g} m)"
+            )
+        # The steer axis must pass through the front wheel: its perpendicular
+        # distance to the front wheel centre (the fork offset) must be < rF.
+        offset = fork_offset(self)
+        if abs(offset) >= self.rF:
+            raise ParameterError(
+                "c: the steer axis misses the front wheel: the fork offset "
+                f"|cos(lam) (rF tan(lam) - c)| = {abs(offset):.6g} m must be < rF = {self.rF:.6g} m"
+            )
+        # The head tube (the steer axis at the rear axle's height) must lie ahead of
+        # the rear axle, or the front frame would hang behind the rear wheel.
+        head_x = self.w + self.c - self.rR * math.tan(self.lam)
+        if head_x <= 0.0:
+            raise ParameterError(
+                "lam: the steer axis passes behind the rear axle at the rear wheel's centre "
+                f"height (x = w + c - rR tan(lam) = {head_x:.6g} m must be > 0)"
+            )
+
+    # -- conversion -------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, float]:
+        """The parameters as a ``{symbol: value}`` dictionary (bicycleparameters keys)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any], *, source: str = "parameters") -> WhippleParameters:
+        """Build from a ``{symbol: value}`` mapping with exactly the 26 keys."""
+        if not isinstance(values, Mapping):
+            raise ParameterError(f"{source}: must be a table of symbol = value, got {type(values).__name__}")
+        expected = [f.name for f in dataclasses.fields(cls)]
+        missing = [k for k in expected if k not in values]
+        if missing:
+            raise ParameterError(f"{missing[0]}: missing key in {source} (missing: {', '.join(missing)})")
+        unknown = sorted(k for k in values if k not in expected)
+        if unknown:
+            raise ParameterError(
+                f"{unknown[0]}: unknown key in {source}; the keys are the Meijaard 2007 symbols "
+                f"{', '.join(expected)}"
+            )
+        return cls(**{k: values[k] for k in expected})
+
+
+def _check_inertia(fields: str, tensor: tuple[tuple[float, float, float], ...]) -> None:
+    """Positive definiteness and the triangle inequality for a symmetric 3×3 inertia tensor."""
+    (a, _, b), (_, iyy, _), (_, _, d) = tensor
+    # The tensor is block-diagonal (x–z block and y); its principal moments are
+    # iyy and the two eigenvalues of [[a, b], [b, d]].
+    mean, half_diff = 0.5 * (a + d), math.hypot(0.5 * (a - d), b)
+    principal = sorted((iyy, mean - half_diff, mean + half_diff))
+    if principal[0] <= 0.0:
+        raise ParameterError(
+            f"{fields}: inertia tensor must be positive definite; principal moments "
+            f"{', '.join(f'{p:.6g}' for p in principal)} kg m²"
+        )
+    if principal[0] + principal[1] < principal[2] * (1.0 - _TRIANGLE_RTOL):
+        raise ParameterError(
+            f"{fields}: principal moments {', '.join(f'{p:.6g}' for p in principal)} kg m² break "
+            "the triangle inequality (each must be <= the sum of the other two)"
+        )
+
+
+def fork_offset(p: WhippleParameters) -> float:
+    """Perpendicular distance from the front wheel centre to the steer axis [m].
+
+    Positive when the wheel centre lies ahead of the axis (Moore's ``d3``):
+    ``d3 = cos(lam) (rF tan(lam) - c)``.
+    """
+    return math.cos(p.lam) * (p.rF * math.tan(p.lam) - p.c)
+
+
+BENCHMARK = WhippleParameters(
+    w=1.02, c=0.08, lam=math.pi / 10.0, g=9.81,
+    rR=0.3, mR=2.0, IRxx=0.0603, IRyy=0.12,
+    xB=0.3, zB=-0.9, mB=85.0, IBxx=9.2, IByy=11.0, IBzz=2.8, IBxz=2.4,
+    xH=0.9, zH=-0.7, mH=4.0, IHxx=0.05892, IHyy=0.06, IHzz=0.00708, IHxz=-0.00756,
+    rF=0.35, mF=3.0, IFxx=0.1405, IFyy=0.28,
+)  # fmt: skip
+"""The benchmark bicycle of Meijaard et al. (2007), Table 1 ("values are exact").
+
+Meijaard, Papadopoulos, Ruina & Schwab, Proc. R. Soc. A 463 (2007) 1955–1982,
+doi:10.1098/rspa.2007.1857.
+"""
+
+#: Named parameter sets that the CLI accepts in place of a file path.
+PRESETS: dict[str, WhippleParameters] = {"benchmark": BENCHMARK}
+
+
+def load_parameters(path: str | Path) -> WhippleParameters:
+    """Read a ``.toml`` or ``.json`` file whose keys are exactly the 26 symbols."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".toml", ".json"):
+        raise ParameterError(f"{path.name}: parameter file must end in .toml or .json")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot read parameter file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path.name}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    try:
+        if suffix == ".toml":
+            values = tomllib.loads(text)
+        else:
+            values = json.loads(text, object_pairs_hook=_unique_keys)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
+        raise ParameterError(f"{path.name}: not valid {suffix[1:].upper()} ({exc})") from None
+    return WhippleParameters.from_dict(values, source=path.name)
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """JSON object hook: a repeated key is an error (TOML forbids it too)."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise ParameterError(f"{key}: key appears more than once")
+        out[key] = value
+    return out
+
+
+def save_parameters(params: WhippleParameters, path: str | Path) -> None:
+    """Write a ``.toml`` or ``.json`` file with the 26 symbols (round-trips exactly)."""
+    path = Path(path)
+    values = params.to_dict()
+    suffix = path.suffix.lower()
+    if suffix == ".json":
+        text = json.dumps(values, indent=2) + "\n"
+    elif suffix == ".toml":
+        # A flat table of floats: repr() is the shortest round-tripping form and valid TOML.
+        text = "".join(f"{k} = {v!r}\n" for k, v in values.items())
+    else:
+        raise ParameterError(f"{path.name}: parameter file must end in .toml or .json")
+    path.write_text(text, encoding="utf-8")
+
+
+def resolve_parameters(spec: str | Path | WhippleParameters) -> WhippleParameters:
+    """A preset name (``benchmark``), a path to a ``.toml``/``.json`` file, or parameters."""
+    if isinstance(spec, WhippleParameters):
+        return spec
+    if isinstance(spec, str) and spec in PRESETS:
+        return PRESETS[spec]
+    path = Path(spec)
+    if path.suffix.lower() not in (".toml", ".json"):
+        raise ParameterError(
+            f"params: {str(spec)!r} is neither a preset ({', '.join(PRESETS)}) nor a .toml/.json file"
+        )
+    return load_parameters(path)

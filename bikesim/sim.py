@@ -1,0 +1,288 @@
+"""The simulated bicycle: MuJoCo model and data, two contact modes, physical accessors.
+
+:class:`Simulation` owns one ``MjModel``/``MjData`` pair built from a parameter
+set, steps it in one of two contact modes behind one interface, and exposes the
+bicycle's physical quantities (lean, steer, speed, contact slip, energy) in the
+Meijaard conventions of :mod:`bikesim.conventions`.
+
+Contact modes
+-------------
+``fast``
+    MuJoCo's own soft contacts between the ellipsoid tyres and the floor, tuned
+    for pure rolling (``docs/rolling_contact.md``); plain ``mj_step``.  Uses
+    nothing that MJX or MuJoCo Warp lack (no noslip, no callbacks).
+``exact``
+    The tyre–floor contacts are disabled and bikesim enforces the knife-edge
+    rolling constraints itself: a compiled ``mjcb_control`` callback
+    (:mod:`bikesim.native_build`, mathematics in :mod:`bikesim.rolling`) adds the
+    constraint forces inside MuJoCo's pipeline, and MuJoCo's RK4 integrates.
+    For validation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from bikesim import names
+from bikesim.conventions import (
+    body_rate_from_yaw_roll_pitch_rates,
+    quat_from_yaw_roll_pitch,
+    yaw_roll_pitch_from_matrix,
+    yaw_roll_pitch_rates,
+)
+from bikesim.model import ModelOptions, build_scene_spec
+from bikesim.native_build import install_knife_edge_callback
+from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters
+from bikesim.rolling import KnifeEdgeConstraints
+
+FloatArray = NDArray[np.float64]
+
+MODES = ("fast", "exact")
+#: Name of the custom numeric that switches the knife-edge callback on for a model.
+KNIFE_EDGE_NUMERIC = "bikesim_knife_edge"
+_EXACT_INTEGRATORS = {
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+}
+
+# qvel layout: free joint (3 world-frame linear, 3 body-frame angular), then hinges.
+_VX, _VY, _VZ, _WX, _WY, _WZ = range(6)
+
+
+class SimulationDiverged(RuntimeError):
+    """The simulation produced a non-finite state or MuJoCo raised a warning."""
+
+
+@dataclass(frozen=True)
+class UprightState:
+    """An upright-running initial condition in the Meijaard conventions."""
+
+    speed: float
+    """Forward speed v = r_R × rear wheel spin rate [m/s]."""
+    lean: float = 0.0
+    """Lean φ [rad], positive to the right."""
+    steer: float = 0.0
+    """Steer δ [rad], positive to the right."""
+    lean_rate: float = 0.0
+    """φ̇ [rad/s]."""
+    steer_rate: float = 0.0
+    """δ̇ [rad/s]."""
+
+
+class Simulation:
+    """A MuJoCo bicycle built from ``params``, stepped in ``mode`` ('fast' or 'exact').
+
+    Parameters
+    ----------
+    params:
+        The bicycle.
+    mode:
+        ``"fast"`` (MuJoCo soft contacts) or ``"exact"`` (knife-edge constraints).
+    options:
+        Model and contact settings; defaults are the tuned fast-mode values.
+    baumgarte_timeconst:
+        Exact mode: time constant of the constraint drift feedback [s];
+        ``None`` = max(5 ms, 4 timesteps): well separated from the lean–steer modes.
+    exact_integrator:
+        Exact mode: ``"rk4"`` (default) or ``"implicitfast"`` (which
+        ``mjd_transitionFD`` accepts).
+    """
+
+    def __init__(
+        self,
+        params: WhippleParameters = BENCHMARK,
+        mode: str = "fast",
+        options: ModelOptions | None = None,
+        baumgarte_timeconst: float | None = None,
+        exact_integrator: str = "rk4",
+    ) -> None:
+        if mode not in MODES:
+            raise ParameterError(f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
+        self.params = params
+        self.mode = mode
+        self.options = options or ModelOptions()
+        spec = build_scene_spec(params, self.options)
+        if mode == "exact":
+            spec.add_numeric(name=KNIFE_EDGE_NUMERIC, size=6)
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._free_qpos = m.jnt_qposadr[m.joint(names.FREE_JOINT).id]
+        self._steer_q = m.jnt_qposadr[m.joint(names.STEER).id]
+        self._steer_v = m.jnt_dofadr[m.joint(names.STEER).id]
+        self._rear_v = m.jnt_dofadr[m.joint(names.REAR_WHEEL_JOINT).id]
+        self._front_v = m.jnt_dofadr[m.joint(names.FRONT_WHEEL_JOINT).id]
+        self._rear_frame = m.body(names.REAR_FRAME).id
+        self._tyre_geoms = {
+            m.geom(g).id: int(m.geom(g).bodyid[0]) for g in (names.REAR_TYRE, names.FRONT_TYRE)
+        }
+        tau = baumgarte_timeconst if baumgarte_timeconst is not None else max(0.005, 4.0 * m.opt.timestep)
+        self.constraints = KnifeEdgeConstraints(m, tau)
+        if mode == "exact":
+            m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+            if exact_integrator not in _EXACT_INTEGRATORS:
+                raise ParameterError(
+                    f"exact_integrator: must be one of {', '.join(_EXACT_INTEGRATORS)}, "
+                    f"got {exact_integrator!r}"
+                )
+            m.opt.integrator = _EXACT_INTEGRATORS[exact_integrator]
+            bodies = self.constraints.bodies
+            radii = self.constraints.radii
+            m.numeric(KNIFE_EDGE_NUMERIC).data[:] = [2, tau, bodies[0], radii[0], bodies[1], radii[1]]
+            install_knife_edge_callback()
+        mujoco.mj_forward(m, self.data)
+
+    # -- stepping -----------------------------------------------------------------------
+
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def step(self, nstep: int = 1) -> None:
+        """Advance ``nstep`` timesteps with the current ``data.ctrl``.
+
+        Raises :class:`SimulationDiverged` on a non-finite state or a MuJoCo warning.
+        """
+        mujoco.mj_step(self.model, self.data, nstep)
+        self._check()
+
+    def _check(self) -> None:
+        d = self.data
+        warned = [mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number > 0]
+        if warned or not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            raise SimulationDiverged(
+                f"simulation diverged at t = {d.time:.6g} s"
+                + (f" (MuJoCo warnings: {', '.join(warned)})" if warned else " (non-finite state)")
+            )
+
+    # -- initial conditions ---------------------------------------------------------
+
+    def set_upright(self, state: UprightState) -> None:
+        """Put the bicycle at the origin, heading +x, on the knife-edge constraint manifold.
+
+        Pitch and height follow from the holonomic constraints (both contact
+        points on the ground), and the dependent velocities from the
+        nonholonomic ones, given lean, steer, their rates and the speed.
+        """
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        fq = self._free_qpos
+        pitch, z = 0.0, self.params.rR
+        for _ in range(50):
+            self._set_pose(state.lean, state.steer, pitch, z)
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            self.constraints.evaluate(d)
+            heights = self.constraints.heights.copy()
+            if np.max(np.abs(heights)) < 1e-15:
+                break
+            jac = np.empty((2, 2))
+            for j, (dp, dz) in enumerate(((1e-7, 0.0), (0.0, 1e-7))):
+                self._set_pose(state.lean, state.steer, pitch + dp, z + dz)
+                mujoco.mj_kinematics(m, d)
+                self.constraints.evaluate(d)
+                jac[:, j] = (self.constraints.heights - heights) / 1e-7
+            dpitch, dz = np.linalg.solve(jac, -heights)
+            pitch, z = pitch + dpitch, z + dz
+        else:
+            raise ParameterError("state: no upright configuration with both wheels on the ground")
+        self._set_pose(state.lean, state.steer, pitch, z)
+        d.qpos[fq + 0 : fq + 2] = 0.0
+        # Velocities: u = (vx, vy, vz, ψ̇, φ̇, θ̇, ω_R, δ̇, ω_F); the free joint's
+        # body rate is linear in the Euler rates.  Fix φ̇, δ̇, ω_R; solve J G u = 0.
+        angles = (0.0, state.lean, pitch)
+        G = np.zeros((m.nv, 9))
+        G[0:3, 0:3] = np.eye(3)
+        for k in range(3):
+            rates = [0.0, 0.0, 0.0]
+            rates[k] = 1.0
+            G[3:6, 3 + k] = body_rate_from_yaw_roll_pitch_rates(angles, (rates[0], rates[1], rates[2]))
+        G[self._rear_v, 6] = G[self._steer_v, 7] = G[self._front_v, 8] = 1.0
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        d.qvel[:] = 0.0
+        self.constraints.evaluate(d)
+        JG = self.constraints.J @ G
+        known = [4, 7, 6]
+        unknown = [0, 1, 2, 3, 5, 8]
+        u_known = np.array([state.lean_rate, state.steer_rate, state.speed / self.params.rR])
+        u = np.zeros(9)
+        u[known] = u_known
+        u[unknown] = np.linalg.solve(JG[:, unknown], -JG[:, known] @ u_known)
+        d.qvel[:] = G @ u
+        mujoco.mj_forward(m, d)
+
+    def _set_pose(self, lean: float, steer: float, pitch: float, z: float) -> None:
+        fq = self._free_qpos
+        self.data.qpos[fq + 2] = z
+        self.data.qpos[fq + 3 : fq + 7] = quat_from_yaw_roll_pitch(0.0, lean, pitch)
+        self.data.qpos[self._steer_q] = steer
+
+    # -- physical accessors (Meijaard conventions) --------------------------------------
+
+    def yaw_roll_pitch(self) -> tuple[float, float, float]:
+        """Rear frame (ψ, φ, θ) [rad]."""
+        return yaw_roll_pitch_from_matrix(self.data.xmat[self._rear_frame])
+
+    def lean(self) -> float:
+        """Lean φ [rad], positive to the right."""
+        return self.yaw_roll_pitch()[1]
+
+    def steer(self) -> float:
+        """Steer δ [rad], positive to the right."""
+        return float(self.data.qpos[self._steer_q])
+
+    def yaw_roll_pitch_rates(self) -> tuple[float, float, float]:
+        """(ψ̇, φ̇, θ̇) [rad/s]."""
+        return yaw_roll_pitch_rates(self.yaw_roll_pitch(), self.data.qvel[3:6])
+
+    def lean_rate(self) -> float:
+        return self.yaw_roll_pitch_rates()[1]
+
+    def steer_rate(self) -> float:
+        return float(self.data.qvel[self._steer_v])
+
+    def forward_speed(self) -> float:
+        """Rear wheel spin rate × r_R [m/s] (Meijaard's v = −θ̇_R r_R)."""
+        return float(self.data.qvel[self._rear_v]) * self.params.rR
+
+    def energy(self) -> float:
+        """Kinetic + gravitational potential energy [J] (zero potential at the floor)."""
+        mujoco.mj_energyPos(self.model, self.data)
+        mujoco.mj_energyVel(self.model, self.data)
+        return float(self.data.energy[0] + self.data.energy[1])
+
+    def slip_speeds(self) -> FloatArray:
+        """Horizontal slip speed of each tyre at its contact [m/s], (rear, front).
+
+        Exact mode: the material point at the knife-edge contact.  Fast mode:
+        the material point at each active MuJoCo tyre–floor contact (zero for a
+        wheel that is off the ground).
+        """
+        if self.mode == "exact":
+            mujoco.mj_forward(self.model, self.data)
+            self.constraints.evaluate(self.data)
+            return self.constraints.slip_speeds()
+        m, d = self.model, self.data
+        out = np.zeros(2)
+        vel = np.zeros(6)
+        for i in range(d.ncon):
+            con = d.contact[i]
+            for geom in (con.geom1, con.geom2):
+                if geom in self._tyre_geoms:
+                    body = self._tyre_geoms[geom]
+                    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, body, vel, 0)
+                    # vel = [angular, linear] at the body origin, world frame.
+                    v = vel[3:] + np.cross(vel[:3], con.pos - d.xpos[body])
+                    k = 0 if body == m.body(names.REAR_WHEEL).id else 1
+                    out[k] = math.hypot(v[0], v[1])
+        return out

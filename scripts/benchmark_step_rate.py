@@ -1,0 +1,62 @@
+"""Single-thread step rate of both contact modes, measured in one run.
+
+    python scripts/benchmark_step_rate.py [--steps 20000] [--repeats 7] [--out docs/results/step_rate.json]
+
+Each mode steps the benchmark bicycle from an upright 5 m/s state with a
+0.5 rad/s lean-rate kick; the best of ``repeats`` timings of ``steps`` steps is
+reported, with the exact/fast ratio (machines here are noisy: compare the ratio).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+
+from bikesim.sim import Simulation, UprightState
+
+
+def steps_per_second(mode: str, steps: int, repeats: int) -> float:
+    sim = Simulation(mode=mode)
+    best = float("inf")
+    for _ in range(repeats):
+        sim.set_upright(UprightState(speed=5.0, lean_rate=0.5))
+        start = time.perf_counter()
+        mujoco.mj_step(sim.model, sim.data, steps)
+        best = min(best, time.perf_counter() - start)
+    return steps / best
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
+    args = parser.parse_args(argv)
+    rates = {mode: steps_per_second(mode, args.steps, args.repeats) for mode in ("fast", "exact")}
+    result = {
+        "fast_steps_per_s": rates["fast"],
+        "exact_steps_per_s": rates["exact"],
+        "exact_over_fast": rates["exact"] / rates["fast"],
+        "timestep_s": Simulation().timestep,
+        "mujoco": mujoco.__version__,
+        "machine": platform.processor() or platform.machine(),
+    }
+    for mode in ("fast", "exact"):
+        print(f"{mode:5s} mode: {rates[mode]:10.0f} steps/s (one thread)")
+    print(f"exact/fast ratio: {result['exact_over_fast']:.3f}")
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(result, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
