@@ -4,6 +4,7 @@
     <headlight ambient="0.3 0.3 0.3" diffuse="0.6 0.6 0.6" />
   </visual>
   <asset>
+    <texture type="skybox" colorspace="auto" name="sky" builtin="gradient" rgb1="0.6 0.75 0.9" rgb2="0.1 0.15 0.25" width="512" height="3072" />
     <texture type="2d" colorspace="auto" name="grid" builtin="checker" rgb1="0.2 0.3 0.4" rgb2="0.1 0.2 0.3" width="512" height="512" />
     <material name="grid" texture="grid" reflectance="0.1" />
   </asset>

@@ -19,11 +19,10 @@ eigenvalues.  Two linearizations are offered:
       forward-speed mode (λ ≈ 0, no lean or steer in its eigenvector).
 
 ``step``
-    The discrete step map at the model's timestep (``mujoco.mjd_transitionFD``
-    for the fast mode; central differences of ``mj_step`` for the exact mode,
-    whose RK4 ``mjd_transitionFD`` does not accept), mapped to continuous time by
-    ``log(μ)/dt``.  This adds the integrator's error, which is what a user who
-    steps the model sees.
+    The discrete step map at the model's timestep (``mujoco.mjd_transitionFD``;
+    central differences of ``mj_step`` for RK4, which ``mjd_transitionFD`` does not
+    accept — the exact mode's default), mapped to continuous time by ``log(μ)/dt``.
+    This adds the integrator's error, which is what a user who steps the model sees.
 """
 
 from __future__ import annotations
@@ -154,7 +153,7 @@ class Identifier:
         # body frame, world-aligned at the upright zero-pitch state), then the hinges.
         ignorable = [0, 1, 5, self._rear_v, self._front_v]
         lean_steer = [3, self._steer_v, nv + 3, nv + self._steer_v]
-        if self.method == "step" and sim.mode == "fast":
+        if self.method == "step" and m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4:
             A = np.zeros((2 * nv + m.na, 2 * nv + m.na))
             mujoco.mjd_transitionFD(m, d, self.eps, True, A, None, None, None)
         else:

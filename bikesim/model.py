@@ -189,10 +189,19 @@ def _add_bodies(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> N
     rear.mass = p.mB
     rear.ipos = point_to_mujoco(p.xB, 0.0, p.zB) - rear_centre
     rear.fullinertia = inertia_to_mujoco(p.IBxx, p.IByy, p.IBzz, p.IBxz)
+    # Visual geoms only (no mass, no contacts): a diamond frame, the rider as a
+    # translucent ellipsoid around B's centre of mass, the fork and handlebar.
     head_top = steer_point - 0.25 * steer_axis
-    _capsule(rear, visual_class, [0.0, 0.0, 0.0], head_top - rear_centre, 0.02, "rear_frame_tube")
-    _capsule(rear, visual_class, [0.0, 0.0, 0.0], point_to_mujoco(p.xB, 0.0, p.zB) - rear_centre, 0.02,
-             "seat_tube")  # fmt: skip
+    head_bottom = steer_point + 0.05 * steer_axis
+    crank = np.array([0.35 * p.w, 0.0, p.rR]) - rear_centre
+    rider = point_to_mujoco(p.xB, 0.0, p.zB) - rear_centre
+    seat = crank + 0.8 * (rider - crank)
+    for name, a, b in (("chain_stay", [0.0, 0.0, 0.0], crank), ("seat_stay", [0.0, 0.0, 0.0], seat),
+                       ("seat_tube", crank, seat), ("down_tube", crank, head_bottom - rear_centre),
+                       ("top_tube", seat, head_top - rear_centre)):  # fmt: skip
+        _capsule(rear, visual_class, a, b, 0.015, name)
+    rear.add_geom(default=visual_class, name="rider", type=mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+                  size=[0.18, 0.2, 0.4], pos=rider, rgba=[0.8, 0.5, 0.3, 0.35])  # fmt: skip
 
     rear.add_camera(name=names.TRACKING_CAMERA, mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
                     pos=[-2.5, -3.5, 1.2], xyaxes=[0.814, -0.581, 0.0, 0.15, 0.21, 0.966])  # fmt: skip
@@ -214,6 +223,8 @@ def _add_bodies(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> N
     front.ipos = point_to_mujoco(p.xH, 0.0, p.zH) - front_centre
     front.fullinertia = inertia_to_mujoco(p.IHxx, p.IHyy, p.IHzz, p.IHxz)
     _capsule(front, visual_class, [0.0, 0.0, 0.0], head_top - front_centre, 0.015, "fork")
+    bar, half_bar = head_top - front_centre, np.array([0.0, 0.25, 0.0])
+    _capsule(front, visual_class, bar + half_bar, bar - half_bar, 0.012, "handlebar")
 
     fwheel = front.add_body(name=names.FRONT_WHEEL, pos=[0.0, 0.0, 0.0])
     fwheel.add_joint(name=names.FRONT_WHEEL_JOINT, type=mujoco.mjtJoint.mjJNT_HINGE,
@@ -243,6 +254,9 @@ def _add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> No
     spec.modelname = "bicycle scene"
     spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
     spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
+    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=512, height=512,
+                     rgb1=[0.6, 0.75, 0.9], rgb2=[0.1, 0.15, 0.25])  # fmt: skip
     spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=512, height=512,
                      rgb1=[0.2, 0.3, 0.4], rgb2=[0.1, 0.2, 0.3])  # fmt: skip

@@ -10,6 +10,7 @@ Writes ``docs/results/rolling_contact.json`` and ``docs/results/rolling_contact.
 * the fast mode's error sources, one at a time, on its vector field: friction
   time constant (contact compliance, tangential), normal time constant
   (compliance, normal), tyre half-width (wheel geometry), impratio;
+* the fast mode's integrators at the default timestep;
 * which eigenvalue carries the error at 10 m/s.
 
 Eigenvalue errors are :func:`bikesim.analysis.max_eigenvalue_error` over
@@ -22,9 +23,11 @@ import argparse
 import dataclasses
 import json
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from bikesim.analysis import eigenvalue_relative_errors, max_eigenvalue_error, relative_difference
@@ -33,6 +36,7 @@ from bikesim.identify import Identifier
 from bikesim.model import ModelOptions
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import critical_speeds, eigenvalues
+from bikesim.sim import Simulation, UprightState
 from bikesim.stability import critical_speeds_of
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "results"
@@ -102,10 +106,31 @@ def source_table() -> list[dict[str, Any]]:
     for key, (label, values) in sweeps.items():
         for value in values:
             settings = dict(base, **{key: value})
-            err = eig_error("fast", "continuous", ModelOptions(timestep=0.0001, **settings))  # type: ignore[arg-type]
+            opts = ModelOptions(timestep=0.0001, **settings)  # type: ignore[arg-type]
+            err = eig_error("fast", "continuous", opts)
+            weave, capsize = speed_errors("fast", "continuous", opts)
             shown = value * 1e3 if key != "impratio" else value
-            rows.append({"source": label, "setting": key, "value": shown, "eig_error_vector_field": err})
+            rows.append({"source": label, "setting": key, "value": shown, "eig_error_vector_field": err,
+                         "weave_error": weave, "capsize_error": capsize})  # fmt: skip
             print(rows[-1], flush=True)
+    return rows
+
+
+def integrator_table(duration: float) -> list[dict[str, Any]]:
+    rows = []
+    for integrator in ("euler", "implicitfast", "implicit", "rk4"):
+        opts = ModelOptions(integrator=integrator)
+        run = kick_run(BENCHMARK, mode="fast", options=opts, duration=duration)
+        weave, capsize = speed_errors("fast", "step", opts)
+        sim = Simulation(BENCHMARK, mode="fast", options=opts)
+        sim.set_upright(UprightState(speed=5.0, lean_rate=0.5))
+        start = time.perf_counter()
+        mujoco.mj_step(sim.model, sim.data, 20000)
+        rate = 20000 / (time.perf_counter() - start)
+        rows.append({"integrator": integrator, "eig_error_step_map": eig_error("fast", "step", opts),
+                     "weave_error": weave, "capsize_error": capsize, "max_slip_m_per_s": run.max_slip_speed,
+                     "energy_drift": run.energy_drift, "steps_per_s": rate})  # fmt: skip
+        print(rows[-1], flush=True)
     return rows
 
 
@@ -134,9 +159,18 @@ def markdown(result: dict[str, Any]) -> str:
         )
     lines += ["", "### Fast-mode error sources, one at a time (vector field, dt = 0.1 ms)", "",
               "Baseline: friction time constant 0.5 ms, normal 2 ms, half-width 1 mm, impratio 100.", "",
-              "| source | value | max relative eigenvalue error |", "|---|---|---|"]  # fmt: skip
+              "| source | value | eigenvalues | weave speed | capsize speed |",
+              "|---|---|---|---|---|"]  # fmt: skip
     for r in result["source_table"]:
-        lines.append(f"| {r['source']} | {r['value']:g} | {r['eig_error_vector_field']:.2e} |")
+        lines.append(f"| {r['source']} | {r['value']:g} | {r['eig_error_vector_field']:.2e} | "
+                     f"{r['weave_error']:.2e} | {r['capsize_error']:.2e} |")  # fmt: skip
+    lines += ["", "### Fast-mode integrators at the default timestep (0.25 ms)", "",
+              "| integrator | eigenvalues, step map | weave speed | capsize speed | max slip [m/s] | "
+              "energy drift | mj_step rate [steps/s] |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for r in result["integrator_table"]:
+        lines.append(f"| {r['integrator']} | {r['eig_error_step_map']:.2e} | {r['weave_error']:.2e} | "
+                     f"{r['capsize_error']:.2e} | {r['max_slip_m_per_s']:.2e} | {r['energy_drift']:.2e} | "
+                     f"{r['steps_per_s']:.0f} |")  # fmt: skip
     per = result["per_root"]
     lines += ["", f"### Relative error of each root at {per['speed']:g} m/s (default options)", "",
               "| root (reference) | fast, vector field | fast, step map | exact, vector field "
@@ -161,6 +195,7 @@ def main(argv: list[str] | None = None) -> int:
     result = {
         "timestep_table": timestep_table(1.0 if args.quick else 10.0),
         "source_table": source_table(),
+        "integrator_table": integrator_table(1.0 if args.quick else 10.0),
         "per_root": per_root_at(10.0, ModelOptions()),
         "defaults": dataclasses.asdict(ModelOptions()),
     }

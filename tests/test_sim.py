@@ -127,3 +127,21 @@ def test_bad_mode_is_a_clear_error() -> None:
         Simulation(mode="knife")
     with pytest.raises(ParameterError, match="^exact_integrator"):
         Simulation(mode="exact", exact_integrator="euler")
+
+
+def test_exact_mode_runs_in_multithreaded_rollouts(exact: Simulation) -> None:
+    """The knife-edge callback is native and reentrant: mujoco.rollout on two threads
+    gives bit-identical trajectories to sequential stepping."""
+    from mujoco import rollout
+
+    m, d = exact.model, exact.data
+    exact.set_upright(UprightState(speed=5.0, lean_rate=0.5))
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.zeros(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, state, spec)
+    states, _ = rollout.rollout(m, [mujoco.MjData(m) for _ in range(2)], np.tile(state, (4, 1)),
+                                np.zeros((4, 400, m.nu)))  # fmt: skip
+    exact.step(400)
+    mujoco.mj_getState(m, d, state, spec)
+    for k in range(4):
+        np.testing.assert_array_equal(states[k, -1], state)
