@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from bikesim.model import ModelOptions
@@ -49,3 +51,22 @@ def kick_run(
         slip = max(slip, float(np.max(sim.slip_speeds())))
         drift = max(drift, abs(sim.energy() - e0) / e0)
     return RollingRun(mode, sim.timestep, sim.time, slip, drift, sim.lean(), sim.forward_speed())
+
+
+def step_rate(
+    params: WhippleParameters = BENCHMARK,
+    mode: str = "fast",
+    options: ModelOptions | None = None,
+    steps: int = 20000,
+    repeats: int = 5,
+) -> float:
+    """Single-thread ``mj_step`` rate [steps/s]: the best of ``repeats`` timings of
+    ``steps`` steps from the 5 m/s kicked state (a benchmark, not a test)."""
+    sim = Simulation(params, mode=mode, options=options)
+    best = float("inf")
+    for _ in range(repeats):
+        sim.set_upright(UprightState(speed=5.0, lean_rate=0.5))
+        start = time.perf_counter()
+        mujoco.mj_step(sim.model, sim.data, steps)
+        best = min(best, time.perf_counter() - start)
+    return steps / best

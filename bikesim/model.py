@@ -206,14 +206,8 @@ def _add_bodies(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> N
     rear.add_camera(name=names.TRACKING_CAMERA, mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
                     pos=[-2.5, -3.5, 1.2], xyaxes=[0.814, -0.581, 0.0, 0.15, 0.21, 0.966])  # fmt: skip
 
-    wheel = rear.add_body(name=names.REAR_WHEEL, pos=[0.0, 0.0, 0.0])
-    wheel.add_joint(name=names.REAR_WHEEL_JOINT, type=mujoco.mjtJoint.mjJNT_HINGE,
-                    axis=WHEEL_AXIS_MUJOCO)  # fmt: skip
-    wheel.explicitinertial = True
-    wheel.mass = p.mR
-    wheel.ipos = [0.0, 0.0, 0.0]
-    wheel.inertia = [p.IRxx, p.IRyy, p.IRxx]
-    _tyre(wheel, tyre_class, names.REAR_TYRE, p.rR, o.tyre_half_width)
+    _add_wheel(rear, tyre_class, names.REAR_WHEEL, names.REAR_WHEEL_JOINT, names.REAR_TYRE,
+               p.mR, p.IRxx, p.IRyy, p.rR, o.tyre_half_width)  # fmt: skip
 
     front = rear.add_body(name=names.FRONT_FRAME, pos=front_centre - rear_centre)
     front.add_joint(name=names.STEER, type=mujoco.mjtJoint.mjJNT_HINGE,
@@ -226,20 +220,32 @@ def _add_bodies(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> N
     bar, half_bar = head_top - front_centre, np.array([0.0, 0.25, 0.0])
     _capsule(front, visual_class, bar + half_bar, bar - half_bar, 0.012, "handlebar")
 
-    fwheel = front.add_body(name=names.FRONT_WHEEL, pos=[0.0, 0.0, 0.0])
-    fwheel.add_joint(name=names.FRONT_WHEEL_JOINT, type=mujoco.mjtJoint.mjJNT_HINGE,
-                     axis=WHEEL_AXIS_MUJOCO)  # fmt: skip
-    fwheel.explicitinertial = True
-    fwheel.mass = p.mF
-    fwheel.ipos = [0.0, 0.0, 0.0]
-    fwheel.inertia = [p.IFxx, p.IFyy, p.IFxx]
-    _tyre(fwheel, tyre_class, names.FRONT_TYRE, p.rF, o.tyre_half_width)
+    _add_wheel(front, tyre_class, names.FRONT_WHEEL, names.FRONT_WHEEL_JOINT, names.FRONT_TYRE,
+               p.mF, p.IFxx, p.IFyy, p.rF, o.tyre_half_width)  # fmt: skip
 
 
-def _tyre(body: mujoco.MjsBody, cls: mujoco.MjsDefault, name: str, radius: float, half_width: float) -> None:
+def _add_wheel(
+    parent: mujoco.MjsBody,
+    tyre_class: mujoco.MjsDefault,
+    body: str,
+    joint: str,
+    tyre: str,
+    mass: float,
+    i_diameter: float,
+    i_axle: float,
+    radius: float,
+    half_width: float,
+) -> None:
+    """An axisymmetric wheel centred on its parent's origin, spinning about +y."""
+    wheel = parent.add_body(name=body, pos=[0.0, 0.0, 0.0])
+    wheel.add_joint(name=joint, type=mujoco.mjtJoint.mjJNT_HINGE, axis=WHEEL_AXIS_MUJOCO)
+    wheel.explicitinertial = True
+    wheel.mass = mass
+    wheel.ipos = [0.0, 0.0, 0.0]
+    wheel.inertia = [i_diameter, i_axle, i_diameter]
     # A thin ellipsoid with its short semi-axis along the axle: one smooth contact
     # at the analytic support point, O(half_width²/radius) from the knife edge.
-    body.add_geom(default=cls, name=name, size=[radius, half_width, radius])
+    wheel.add_geom(default=tyre_class, name=tyre, size=[radius, half_width, radius])
 
 
 def _capsule(

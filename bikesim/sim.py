@@ -22,6 +22,7 @@ Contact modes
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import mujoco
@@ -72,6 +73,15 @@ class UprightState:
     """φ̇ [rad/s]."""
     steer_rate: float = 0.0
     """δ̇ [rad/s]."""
+
+    def __post_init__(self) -> None:
+        for name in ("speed", "lean", "steer", "lean_rate", "steer_rate"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+                raise ParameterError(f"{name}: must be a finite number, got {value!r}")
+        for name in ("lean", "steer"):
+            if not abs(getattr(self, name)) < math.pi / 2:
+                raise ParameterError(f"{name}: must satisfy |{name}| < pi/2, got {getattr(self, name)!r}")
 
 
 class Simulation:
@@ -176,26 +186,23 @@ class Simulation:
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         fq = self._free_qpos
+        # Newton on (pitch, height) for the two contact heights (finite-difference Jacobian).
         pitch, z = 0.0, self.params.rR
-        for _ in range(50):
-            self._set_pose(state.lean, state.steer, pitch, z)
-            mujoco.mj_kinematics(m, d)
-            mujoco.mj_comPos(m, d)
-            self.constraints.evaluate(d)
-            heights = self.constraints.heights.copy()
-            if np.max(np.abs(heights)) < 1e-15:
-                break
+        heights = self._contact_heights(state, pitch, z)
+        for _ in range(30):
             jac = np.empty((2, 2))
             for j, (dp, dz) in enumerate(((1e-7, 0.0), (0.0, 1e-7))):
-                self._set_pose(state.lean, state.steer, pitch + dp, z + dz)
-                mujoco.mj_kinematics(m, d)
-                self.constraints.evaluate(d)
-                jac[:, j] = (self.constraints.heights - heights) / 1e-7
+                jac[:, j] = (self._contact_heights(state, pitch + dp, z + dz) - heights) / 1e-7
             dpitch, dz = np.linalg.solve(jac, -heights)
             pitch, z = pitch + dpitch, z + dz
-        else:
-            raise ParameterError("state: no upright configuration with both wheels on the ground")
-        self._set_pose(state.lean, state.steer, pitch, z)
+            heights = self._contact_heights(state, pitch, z)
+            if np.max(np.abs(heights)) < 1e-14 or max(abs(dpitch), abs(dz)) < 1e-16:
+                break
+        if not np.max(np.abs(heights)) < 1e-12:
+            raise ParameterError(
+                f"state: no configuration with both wheels on the ground at lean {state.lean!r}, "
+                f"steer {state.steer!r}"
+            )
         d.qpos[fq + 0 : fq + 2] = 0.0
         # Velocities: u = (vx, vy, vz, ψ̇, φ̇, θ̇, ω_R, δ̇, ω_F); the free joint's
         # body rate is linear in the Euler rates.  Fix φ̇, δ̇, ω_R; solve J G u = 0.
@@ -220,6 +227,13 @@ class Simulation:
         u[unknown] = np.linalg.solve(JG[:, unknown], -JG[:, known] @ u_known)
         d.qvel[:] = G @ u
         mujoco.mj_forward(m, d)
+
+    def _contact_heights(self, state: UprightState, pitch: float, z: float) -> FloatArray:
+        self._set_pose(state.lean, state.steer, pitch, z)
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+        self.constraints.evaluate(self.data)
+        return self.constraints.heights.copy()
 
     def _set_pose(self, lean: float, steer: float, pitch: float, z: float) -> None:
         fq = self._free_qpos

@@ -13,23 +13,12 @@ import argparse
 import json
 import platform
 import sys
-import time
 from pathlib import Path
 
 import mujoco
 
-from bikesim.sim import Simulation, UprightState
-
-
-def steps_per_second(mode: str, steps: int, repeats: int) -> float:
-    sim = Simulation(mode=mode)
-    best = float("inf")
-    for _ in range(repeats):
-        sim.set_upright(UprightState(speed=5.0, lean_rate=0.5))
-        start = time.perf_counter()
-        mujoco.mj_step(sim.model, sim.data, steps)
-        best = min(best, time.perf_counter() - start)
-    return steps / best
+from bikesim.experiments import step_rate
+from bikesim.sim import Simulation
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -40,7 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = parser.parse_args(argv)
-    rates = {mode: steps_per_second(mode, args.steps, args.repeats) for mode in ("fast", "exact")}
+    rates = {mode: step_rate(mode=mode, steps=args.steps, repeats=args.repeats) for mode in ("fast", "exact")}
     result = {
         "fast_steps_per_s": rates["fast"],
         "exact_steps_per_s": rates["exact"],

@@ -23,20 +23,17 @@ import argparse
 import dataclasses
 import json
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from bikesim.analysis import eigenvalue_relative_errors, max_eigenvalue_error, relative_difference
-from bikesim.experiments import kick_run
+from bikesim.experiments import kick_run, step_rate
 from bikesim.identify import Identifier
 from bikesim.model import ModelOptions
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import critical_speeds, eigenvalues
-from bikesim.sim import Simulation, UprightState
 from bikesim.stability import critical_speeds_of
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "results"
@@ -122,11 +119,7 @@ def integrator_table(duration: float) -> list[dict[str, Any]]:
         opts = ModelOptions(integrator=integrator)
         run = kick_run(BENCHMARK, mode="fast", options=opts, duration=duration)
         weave, capsize = speed_errors("fast", "step", opts)
-        sim = Simulation(BENCHMARK, mode="fast", options=opts)
-        sim.set_upright(UprightState(speed=5.0, lean_rate=0.5))
-        start = time.perf_counter()
-        mujoco.mj_step(sim.model, sim.data, 20000)
-        rate = 20000 / (time.perf_counter() - start)
+        rate = step_rate(BENCHMARK, mode="fast", options=opts)
         rows.append({"integrator": integrator, "eig_error_step_map": eig_error("fast", "step", opts),
                      "weave_error": weave, "capsize_error": capsize, "max_slip_m_per_s": run.max_slip_speed,
                      "energy_drift": run.energy_drift, "steps_per_s": rate})  # fmt: skip

@@ -12,19 +12,16 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from bikesim.analysis import max_eigenvalue_error, relative_difference
-from bikesim.experiments import kick_run
+from bikesim.experiments import kick_run, step_rate
 from bikesim.identify import identified_critical_speeds, identified_eigenvalues
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import canonical_matrices, critical_speeds, eigenvalues, published
-from bikesim.sim import Simulation, UprightState
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "docs" / "results"
@@ -50,17 +47,6 @@ def matrix_rows() -> list[dict[str, Any]]:
 def row(quantity: str, published_value: str, value: float, tolerance: float, source: str) -> dict[str, Any]:
     return {"quantity": quantity, "published": published_value, "bikesim": value, "tolerance": tolerance,
             "pass": bool(value <= tolerance), "source": source}  # fmt: skip
-
-
-def step_rate(mode: str, steps: int = 20000, repeats: int = 5) -> float:
-    sim = Simulation(mode=mode)
-    best = float("inf")
-    for _ in range(repeats):
-        sim.set_upright(UprightState(speed=5.0, lean_rate=0.5))
-        start = time.perf_counter()
-        mujoco.mj_step(sim.model, sim.data, steps)
-        best = min(best, time.perf_counter() - start)
-    return steps / best
 
 
 def build() -> list[dict[str, Any]]:
@@ -145,7 +131,7 @@ def build() -> list[dict[str, Any]]:
             )
         )
     for mode, floor in (("fast", 100_000.0), ("exact", 10_000.0)):
-        rate = step_rate(mode)
+        rate = step_rate(mode=mode)
         rows.append({"quantity": f"{mode} mode mj_step rate, one thread [steps/s]", "published": "—",
                      "bikesim": rate, "tolerance": floor, "pass": bool(rate >= floor),
                      "source": "issue #2 floor (≥)"})  # fmt: skip

@@ -4,6 +4,7 @@ conventions, the exact-mode callback against its Python statement, divergence.""
 from __future__ import annotations
 
 import math
+import re
 
 import mujoco
 import numpy as np
@@ -145,3 +146,14 @@ def test_exact_mode_runs_in_multithreaded_rollouts(exact: Simulation) -> None:
     mujoco.mj_getState(m, d, state, spec)
     for k in range(4):
         np.testing.assert_array_equal(states[k, -1], state)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "rule"),
+    [("speed", math.nan, "finite"), ("lean", math.pi / 2, "pi/2"), ("steer", -2.0, "pi/2"),
+     ("lean_rate", "fast", "finite")],
+)  # fmt: skip
+def test_initial_state_is_validated(field: str, value: object, rule: str) -> None:
+    kwargs: dict[str, object] = {"speed": 3.0, field: value}
+    with pytest.raises(ParameterError, match=f"^{field}: .*{re.escape(rule)}"):
+        UprightState(**kwargs)  # type: ignore[arg-type]
