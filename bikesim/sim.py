@@ -145,7 +145,8 @@ class Simulation:
             radii = self.constraints.radii
             m.numeric(KNIFE_EDGE_NUMERIC).data[:] = [2, tau, bodies[0], radii[0], bodies[1], radii[1]]
             install_knife_edge_callback()
-        mujoco.mj_forward(m, self.data)
+        self._stale = True
+        self.forward()
 
     # -- stepping -----------------------------------------------------------------------
 
@@ -163,7 +164,21 @@ class Simulation:
         Raises :class:`SimulationDiverged` on a non-finite state or a MuJoCo warning.
         """
         mujoco.mj_step(self.model, self.data, nstep)
+        self._stale = True
         self._check()
+
+    def forward(self) -> None:
+        """Recompute the derived quantities (poses, contacts, energy) of the current state.
+
+        ``mj_step`` leaves them at the start of the last step; the accessors below
+        call this when needed.  It does not change the trajectory (bit for bit).
+        """
+        mujoco.mj_forward(self.model, self.data)
+        self._stale = False
+
+    def _sync(self) -> None:
+        if self._stale:
+            self.forward()
 
     def _check(self) -> None:
         d = self.data
@@ -226,7 +241,7 @@ class Simulation:
         u[known] = u_known
         u[unknown] = np.linalg.solve(JG[:, unknown], -JG[:, known] @ u_known)
         d.qvel[:] = G @ u
-        mujoco.mj_forward(m, d)
+        self.forward()
 
     def _contact_heights(self, state: UprightState, pitch: float, z: float) -> FloatArray:
         self._set_pose(state.lean, state.steer, pitch, z)
@@ -245,6 +260,7 @@ class Simulation:
 
     def yaw_roll_pitch(self) -> tuple[float, float, float]:
         """Rear frame (ψ, φ, θ) [rad]."""
+        self._sync()
         return yaw_roll_pitch_from_matrix(self.data.xmat[self._rear_frame])
 
     def lean(self) -> float:
@@ -271,6 +287,7 @@ class Simulation:
 
     def energy(self) -> float:
         """Kinetic + gravitational potential energy [J] (zero potential at the floor)."""
+        self._sync()
         mujoco.mj_energyPos(self.model, self.data)
         mujoco.mj_energyVel(self.model, self.data)
         return float(self.data.energy[0] + self.data.energy[1])
@@ -282,8 +299,8 @@ class Simulation:
         the material point at each active MuJoCo tyre–floor contact (zero for a
         wheel that is off the ground).
         """
+        self._sync()
         if self.mode == "exact":
-            mujoco.mj_forward(self.model, self.data)
             self.constraints.evaluate(self.data)
             return self.constraints.slip_speeds()
         m, d = self.model, self.data

@@ -86,3 +86,10 @@ def test_fine_speed_grid(mode: str) -> None:
     identified = identified_eigenvalues(BENCHMARK, speeds, mode=mode, method="step")
     tol = EXACT_RTOL if mode == "exact" else FAST_RTOL
     assert max_eigenvalue_error(identified, eigenvalues(BENCHMARK, speeds)) < tol
+
+
+@pytest.mark.slow
+def test_fine_speed_grid_non_benchmark(heavy_front: WhippleParameters) -> None:
+    speeds = np.arange(0.5, 10.001, 0.05)
+    identified = identified_eigenvalues(heavy_front, speeds, mode="exact", method="continuous")
+    assert max_eigenvalue_error(identified, eigenvalues(heavy_front, speeds)) < EXACT_RTOL
