@@ -2,7 +2,8 @@
 
     python scripts/measure_rolling_contact.py [--quick]
 
-Writes ``docs/results/rolling_contact.json`` and ``docs/results/rolling_contact.md``:
+Writes ``docs/results/rolling_contact.json`` and ``docs/results/rolling_contact.md`` and
+rewrites the tables section of ``docs/rolling_contact.md``:
 
 * the timestep table (0.25, 0.5, 1, 2 ms): eigenvalue error of the vector field
   and of the step map, weave and capsize speed errors, slip and energy drift of
@@ -38,6 +39,7 @@ from bikesim.stability import critical_speeds_of
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "results"
 SPEEDS = np.arange(0.5, 10.01, 0.5)
+START, END = "<!-- rolling-contact-tables:start -->", "<!-- rolling-contact-tables:end -->"
 TIMESTEPS = (0.00025, 0.0005, 0.001, 0.002)
 
 
@@ -196,6 +198,12 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "rolling_contact.json").write_text(json.dumps(result, indent=2) + "\n")
     (args.out / "rolling_contact.md").write_text(markdown(result))
     print(markdown(result))
+    doc = args.out.parent / "rolling_contact.md"
+    text = doc.read_text() if doc.exists() else ""
+    if START in text and END in text:
+        head, rest = text.split(START, 1)
+        doc.write_text(f"{head}{START}\n{markdown(result)}{END}{rest.split(END, 1)[1]}")
+        print(f"updated {doc}")
     return 0
 
 
