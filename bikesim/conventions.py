@@ -133,3 +133,25 @@ def _qmul(a: FloatArray, b: FloatArray) -> FloatArray:
             w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
         ]
     )
+
+
+def mujoco_free_joint_state(
+    position: FloatArray, angles: tuple[float, float, float], velocity: FloatArray,
+    angle_rates: tuple[float, float, float],
+) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+    """The rear frame's free joint (qpos 7, qvel 6) from Meijaard-frame quantities.
+
+    ``position``/``velocity``: rear wheel centre and its velocity in the Meijaard world
+    axes; ``angles``/``angle_rates``: (ψ, φ, θ) and their rates.  MuJoCo's free joint
+    takes the position and linear velocity in world axes and the angular velocity in
+    the body's axes.
+    """
+    qpos = np.concatenate([point_to_mujoco(*position), quat_from_yaw_roll_pitch(*angles)])
+    qvel = np.concatenate(
+        [point_to_mujoco(*velocity), body_rate_from_yaw_roll_pitch_rates(angles, angle_rates)]
+    )
+    return qpos, qvel
+
+
+#: MuJoCo wheel hinge angle = −(Meijaard wheel angle θ_R or θ_F); steer is the same.
+WHEEL_ANGLE_SIGN = -1.0

@@ -64,6 +64,8 @@ class KnifeEdgeConstraints:
         self.bias = np.zeros(6)
         self.velocity = np.zeros(6)
         self.heights = np.zeros(2)
+        self.point_velocities = np.zeros((2, 3))
+        """Velocities of the geometric contact points (they slide along the rims) [m/s]."""
 
     def evaluate(self, data: mujoco.MjData) -> None:
         """Contact points, Jacobian J, residuals and the bias term at the current state.
@@ -93,6 +95,7 @@ class KnifeEdgeConstraints:
             self.bias[rows] = self._jdot @ qvel + np.cross(omega, p_dot - v_point)
             self.velocity[rows] = v_point
             self.points[i] = point
+            self.point_velocities[i] = p_dot
             self.heights[i] = point[2]
 
     def accelerations(self, data: mujoco.MjData, a_free: FloatArray) -> FloatArray:

@@ -31,7 +31,9 @@ from numpy.typing import NDArray
 
 from bikesim import names
 from bikesim.conventions import (
+    WHEEL_ANGLE_SIGN,
     body_rate_from_yaw_roll_pitch_rates,
+    mujoco_free_joint_state,
     quat_from_yaw_roll_pitch,
     yaw_roll_pitch_from_matrix,
     yaw_roll_pitch_rates,
@@ -126,6 +128,8 @@ class Simulation:
         self._steer_q = m.jnt_qposadr[m.joint(names.STEER).id]
         self._steer_v = m.jnt_dofadr[m.joint(names.STEER).id]
         self._rear_v = m.jnt_dofadr[m.joint(names.REAR_WHEEL_JOINT).id]
+        self._rear_q = m.jnt_qposadr[m.joint(names.REAR_WHEEL_JOINT).id]
+        self._front_q = m.jnt_qposadr[m.joint(names.FRONT_WHEEL_JOINT).id]
         self._front_v = m.jnt_dofadr[m.joint(names.FRONT_WHEEL_JOINT).id]
         self._rear_frame = m.body(names.REAR_FRAME).id
         self._tyre_geoms = {
@@ -241,6 +245,29 @@ class Simulation:
         u[known] = u_known
         u[unknown] = np.linalg.solve(JG[:, unknown], -JG[:, known] @ u_known)
         d.qvel[:] = G @ u
+        self.forward()
+
+    def set_meijaard_state(
+        self, coordinates: FloatArray, rates: FloatArray, time: float = 0.0
+    ) -> None:  # fmt: skip
+        """Set the state from the reference model's nine coordinates and their rates.
+
+        ``coordinates`` = (X, Y, Z, ψ, φ, θ, δ, θ_R, θ_F) in the Meijaard frame with (X, Y, Z)
+        the rear wheel centre (``bikesim.reference.nonlinear.COORDINATES[:9]``), ``rates``
+        their time derivatives.  No constraint is solved: give a consistent state.
+        """
+        m, d = self.model, self.data
+        c, r = np.asarray(coordinates, dtype=float), np.asarray(rates, dtype=float)
+        mujoco.mj_resetData(m, d)
+        fq = self._free_qpos
+        qpos, qvel = mujoco_free_joint_state(c[0:3], (c[3], c[4], c[5]), r[0:3], (r[3], r[4], r[5]))
+        d.qpos[fq : fq + 7] = qpos
+        d.qvel[0:6] = qvel
+        d.qpos[self._steer_q], d.qvel[self._steer_v] = c[6], r[6]
+        for joint_q, joint_v, k in ((self._rear_q, self._rear_v, 7), (self._front_q, self._front_v, 8)):
+            d.qpos[joint_q] = WHEEL_ANGLE_SIGN * c[k]
+            d.qvel[joint_v] = WHEEL_ANGLE_SIGN * r[k]
+        d.time = time
         self.forward()
 
     def _contact_heights(self, state: UprightState, pitch: float, z: float) -> FloatArray:

@@ -1,0 +1,298 @@
+"""The regression: the MuJoCo bicycle against the nonlinear reference, and tolerances.
+
+This module (with :mod:`bikesim.analysis`) is where simulation and reference meet.
+Every quantity is computed from the MuJoCo model on one side and from the analytic
+reference (:mod:`bikesim.reference`) on the other, from identical initial states.
+
+Tolerances live in :data:`TOLERANCES`, one place, with the reason for each.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from bikesim import names
+from bikesim.analysis import max_eigenvalue_error, relative_difference
+from bikesim.identify import identified_critical_speeds, identified_eigenvalues
+from bikesim.model import ModelOptions
+from bikesim.parameters import WhippleParameters
+from bikesim.reference import critical_speeds, eigenvalues
+from bikesim.reference.nonlinear import DELTA, PHI, THETA_R, Torques
+from bikesim.reference.simulate import InitialState, ReferenceSimulator, Trajectory
+from bikesim.reference.steady_turn import SteadyTurn, SteadyTurnSolver
+from bikesim.sim import Simulation, UprightState
+
+FloatArray = NDArray[np.float64]
+
+#: Regression tolerances by quantity and contact mode (issues #2 and #3 floors).
+#: Trajectory errors are the largest |MuJoCo − reference| over the compared interval.
+TOLERANCES: dict[str, dict[str, float]] = {
+    # Lean–steer eigenvalues 0.5–10 m/s, step map at the default timestep (relative).
+    "eigenvalues": {"fast": 5e-3, "exact": 1e-4},
+    # Weave and capsize speeds (relative).
+    "critical_speeds": {"fast": 5e-3, "exact": 1e-4},
+    # Lean and steer angle over the compared interval (rad).  Issue #3 sets the Fig. 4
+    # floors (1e-3 fast, 1e-4 exact over 5 s), applied to every bounded run.
+    "trajectory_angle": {"fast": 1e-3, "exact": 1e-4},
+    # The same for runs that fall (to 45° lean): the motion is unstable, so a small
+    # difference grows like e^{λt} with λ ≈ 3 1/s; the fast mode's O(dt) contact error
+    # reaches ~1e-2 rad in steer by the fall.  The exact mode keeps its bound.
+    "trajectory_angle_falling": {"fast": 2e-2, "exact": 1e-4},
+    # Steady turns, leans 5–30°: radius of the rear contact path (relative).
+    "turn_radius": {"fast": 1e-2, "exact": 1e-4},
+    # Steady turns: lean, steer (rad) and yaw rate (relative) after the transient.
+    "turn_angle": {"fast": 2e-3, "exact": 1e-5},
+    "turn_yaw_rate": {"fast": 1e-2, "exact": 1e-4},
+}
+
+
+@dataclass(frozen=True)
+class TrajectoryCase:
+    """An uncontrolled run from an upright-frame initial state."""
+
+    name: str
+    description: str
+    initial: InitialState
+    duration: float
+
+
+#: The issue's trajectory set-ups.
+TRAJECTORY_CASES = (
+    TrajectoryCase("fig4", "4.6 m/s, 0.5 rad/s lean-rate kick (Meijaard 2007 Fig. 4)",
+                   InitialState(speed=4.6, lean_rate=0.5), 5.0),
+    TrajectoryCase("fall3", "3 m/s, 0.5 rad/s kick: weave-unstable, falls",
+                   InitialState(speed=3.0, lean_rate=0.5), 5.0),
+    TrajectoryCase("capsize7", "7 m/s, 0.5 rad/s kick: slow capsize",
+                   InitialState(speed=7.0, lean_rate=0.5), 5.0),
+    TrajectoryCase("lean30", "5 m/s released at 30° lean",
+                   InitialState(speed=5.0, lean=math.radians(30.0)), 5.0),
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class TrajectoryComparison:
+    case: str
+    mode: str
+    t: FloatArray
+    lean_reference: FloatArray
+    lean_mujoco: FloatArray
+    steer_reference: FloatArray
+    steer_mujoco: FloatArray
+    stopped: str | None
+
+    @property
+    def lean_error(self) -> float:
+        return float(np.max(np.abs(self.lean_mujoco - self.lean_reference)))
+
+    @property
+    def steer_error(self) -> float:
+        return float(np.max(np.abs(self.steer_mujoco - self.steer_reference)))
+
+
+def reference_trajectory(params: WhippleParameters, case: TrajectoryCase, sample: float = 0.01) -> Trajectory:
+    return ReferenceSimulator(params).run(case.initial, case.duration, sample=sample)
+
+
+def compare_trajectory(
+    params: WhippleParameters,
+    case: TrajectoryCase,
+    mode: str,
+    options: ModelOptions | None = None,
+    sample: float = 0.01,
+    reference: Trajectory | None = None,
+) -> TrajectoryComparison:
+    """Run MuJoCo and the reference from the same state; compare lean and steer.
+
+    The run is compared up to the reference's end (it stops when the lean reaches 45°).
+    """
+    ref = reference if reference is not None else reference_trajectory(params, case, sample)
+    sim = Simulation(params, mode=mode, options=options)
+    s = case.initial
+    sim.set_upright(UprightState(speed=s.speed, lean=s.lean, steer=s.steer, lean_rate=s.lean_rate,
+                                 steer_rate=s.steer_rate))  # fmt: skip
+    steps = round(sample / sim.timestep)
+    if abs(steps * sim.timestep - sample) > 1e-12:
+        raise ValueError(f"sample: {sample} s is not a multiple of the timestep {sim.timestep} s")
+    lean, steer = [sim.lean()], [sim.steer()]
+    # Compare on the sample grid only (a fall ends the reference between two samples).
+    on_grid = np.abs(ref.t / sample - np.round(ref.t / sample)) < 1e-9
+    n_full = int(np.count_nonzero(on_grid))
+    for _ in range(n_full - 1):
+        sim.step(steps)
+        lean.append(sim.lean())
+        steer.append(sim.steer())
+    n = len(lean)
+    return TrajectoryComparison(case.name, mode, ref.t[:n], ref.lean[:n], np.array(lean), ref.steer[:n],
+                                np.array(steer), ref.stopped)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class TurnComparison:
+    mode: str
+    reference: SteadyTurn
+    lean: float
+    steer: float
+    yaw_rate: float
+    radius_rear: float
+    stabilized: bool
+
+
+def turn_feedback(solver: SteadyTurnSolver, turn: SteadyTurn, weight: float = 100.0) -> FloatArray:
+    """A weak LQR steer-torque feedback K on (φ, δ, φ̇, δ̇) − turn, for unstable turns.
+
+    Designed on the reference model's linearization about the turn (central
+    differences of the steer-torque response); zero at the turn itself, so it does no
+    work on average once the transient has died.  ``weight`` is the control cost R
+    against unit state costs: large is weak.
+    """
+    m = solver.model
+    q0, qd0 = solver.state(turn.lean, turn.steer, turn.speed)
+    x0 = np.array([q0[PHI], q0[DELTA], qd0[PHI], qd0[DELTA], qd0[THETA_R]])
+
+    def f(x: FloatArray, torque: float) -> FloatArray:
+        q = q0.copy()
+        q[PHI], q[DELTA] = x[0], x[1]
+        q = m.complete(q)
+        qd, qdd = m.state_derivative(q, x[2:], Torques(steer=torque))
+        return np.array([qd[PHI], qd[DELTA], qdd[PHI], qdd[DELTA]])
+
+    A = np.empty((4, 4))
+    for j in range(4):
+        dx = np.zeros(5)
+        dx[j] = 1e-6
+        A[:, j] = (f(x0 + dx, turn.steer_torque) - f(x0 - dx, turn.steer_torque)) / 2e-6
+    B = ((f(x0, turn.steer_torque + 1e-4) - f(x0, turn.steer_torque - 1e-4)) / 2e-4)[:, None]
+    P = scipy.linalg.solve_continuous_are(A, B, np.eye(4), np.array([[weight]]))
+    return (B.T @ P / weight)[0]
+
+
+def compare_turn(
+    params: WhippleParameters,
+    turn: SteadyTurn,
+    mode: str,
+    options: ModelOptions | None = None,
+    settle: float = 4.0,
+    average: float = 1.0,
+    solver: SteadyTurnSolver | None = None,
+) -> TurnComparison:
+    """Start MuJoCo on the reference turn with its steer torque and measure it after ``settle`` s."""
+    solver = solver or SteadyTurnSolver(params)
+    q, qd = solver.state(turn.lean, turn.steer, turn.speed)
+    sim = Simulation(params, mode=mode, options=options)
+    sim.set_meijaard_state(q[:9], qd[:9])
+    steer_motor = sim.model.actuator(names.STEER_MOTOR).id
+    gain = None if turn.stable else turn_feedback(solver, turn)
+    target = np.array([turn.lean, turn.steer, 0.0, 0.0])
+    period = max(1, round(0.001 / sim.timestep))
+    samples: list[tuple[float, float, float, float]] = []
+    n_settle, n_total = round(settle / sim.timestep), round((settle + average) / sim.timestep)
+    for k in range(0, n_total, period):
+        torque = turn.steer_torque
+        if gain is not None:
+            x = np.array([sim.lean(), sim.steer(), sim.lean_rate(), sim.steer_rate()])
+            torque -= float(gain @ (x - target))
+        sim.data.ctrl[steer_motor] = torque
+        sim.step(period)
+        if k >= n_settle:
+            yaw_rate = sim.yaw_roll_pitch_rates()[0]
+            sim.constraints.evaluate(sim.data)
+            v = sim.constraints.point_velocities[0]
+            samples.append((sim.lean(), sim.steer(), yaw_rate, math.hypot(v[0], v[1]) / abs(yaw_rate)))
+    lean, steer, yaw_rate, radius = np.mean(samples, axis=0)
+    return TurnComparison(
+        mode, turn, float(lean), float(steer), float(yaw_rate), float(radius), gain is not None
+    )
+
+
+@dataclass(frozen=True)
+class Row:
+    quantity: str
+    mujoco: float
+    reference: float
+    error: float
+    tolerance: float
+
+    @property
+    def passed(self) -> bool:
+        return bool(self.error <= self.tolerance)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"quantity": self.quantity, "mujoco": self.mujoco, "reference": self.reference,
+                "error": self.error, "tolerance": self.tolerance, "pass": self.passed}  # fmt: skip
+
+
+def regression_report(
+    params: WhippleParameters,
+    mode: str,
+    options: ModelOptions | None = None,
+    leans_deg: Sequence[float] = (5.0, 10.0, 20.0, 30.0),
+    turn_speed: float = 5.0,
+    progress: Callable[[str], None] | None = None,
+) -> list[Row]:
+    """Every regression quantity for one contact mode: eigenvalues, critical speeds,
+    trajectories and steady turns, each against the reference."""
+    say = progress or (lambda _msg: None)
+    rows: list[Row] = []
+    speeds = np.arange(0.5, 10.01, 0.5)
+    say("eigenvalues")
+    got = identified_eigenvalues(params, speeds, mode=mode, options=options, method="step")
+    ref = eigenvalues(params, speeds)
+    rows.append(Row("eigenvalues 0.5-10 m/s (max relative error)", float("nan"), float("nan"),
+                    max_eigenvalue_error(got, ref), TOLERANCES["eigenvalues"][mode]))  # fmt: skip
+    weave, capsize = identified_critical_speeds(params, mode=mode, options=options, method="step")
+    ref_weave, ref_capsize = critical_speeds(params)
+    for name, value, reference in (
+        ("weave speed [m/s]", weave, ref_weave),
+        ("capsize speed [m/s]", capsize, ref_capsize),
+    ):
+        rows.append(Row(name, _num(value), _num(reference), relative_difference(value, reference),
+                        TOLERANCES["critical_speeds"][mode]))  # fmt: skip
+    for case in TRAJECTORY_CASES:
+        say(f"trajectory {case.name}")
+        cmp = compare_trajectory(params, case, mode, options)
+        tol = TOLERANCES["trajectory_angle_falling" if cmp.stopped else "trajectory_angle"][mode]
+        end = f"{cmp.t[-1]:.2f} s" + (" (fell)" if cmp.stopped else "")
+        rows.append(Row(f"{case.name}: max lean error over {end} [rad]", float(cmp.lean_mujoco[-1]),
+                        float(cmp.lean_reference[-1]), cmp.lean_error, tol))  # fmt: skip
+        rows.append(Row(f"{case.name}: max steer error over {end} [rad]", float(cmp.steer_mujoco[-1]),
+                        float(cmp.steer_reference[-1]), cmp.steer_error, tol))  # fmt: skip
+    solver = SteadyTurnSolver(params)
+    for lean_deg in leans_deg:
+        say(f"steady turn {lean_deg:g} deg")
+        turn = solver.solve(lean=math.radians(lean_deg), speed=turn_speed)
+        c = compare_turn(params, turn, mode, options, solver=solver)
+        label = f"turn {lean_deg:g} deg at {turn_speed:g} m/s{' (stabilized)' if c.stabilized else ''}"
+        rows.append(
+            Row(
+                f"{label}: rear radius [m]",
+                c.radius_rear,
+                turn.radius_rear,
+                relative_difference(c.radius_rear, turn.radius_rear),
+                TOLERANCES["turn_radius"][mode],
+            )
+        )
+        rows.append(
+            Row(
+                f"{label}: yaw rate [rad/s]",
+                c.yaw_rate,
+                turn.yaw_rate,
+                relative_difference(c.yaw_rate, turn.yaw_rate),
+                TOLERANCES["turn_yaw_rate"][mode],
+            )
+        )
+        rows.append(Row(f"{label}: lean [rad]", c.lean, turn.lean, abs(c.lean - turn.lean),
+                        TOLERANCES["turn_angle"][mode]))  # fmt: skip
+        rows.append(Row(f"{label}: steer [rad]", c.steer, turn.steer, abs(c.steer - turn.steer),
+                        TOLERANCES["turn_angle"][mode]))  # fmt: skip
+    return rows
+
+
+def _num(x: float | None) -> float:
+    return float("nan") if x is None else float(x)
