@@ -61,6 +61,8 @@ class Trajectory:
     """max |residual| of the four holonomic constraints at each sample [m]."""
     nonholonomic_residual: FloatArray
     """max |B q̇| at each sample [m/s]."""
+    speed: FloatArray
+    """v = −r_R θ̇_R [m/s]."""
     stopped: str | None
     """Why the run ended early (the fall limit was reached), or None."""
     evaluations: int
@@ -86,14 +88,6 @@ class Trajectory:
     @property
     def yaw(self) -> FloatArray:
         return self.q[:, PSI]
-
-    @property
-    def speed(self) -> FloatArray:
-        """v = −r_R θ̇_R [m/s]."""
-        return self._speed
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "_speed", np.zeros(0))
 
 
 class ReferenceSimulator:
@@ -179,6 +173,6 @@ class ReferenceSimulator:
             kin[i], pot[i] = m.energy(q, qd)
             hol[i] = float(np.max(np.abs(m.holonomic_residuals(q))))
             non[i] = float(np.max(np.abs(B @ qd)))
-        traj = Trajectory(ts, qs, qds, kin, pot, hol, non, stopped, self.evaluations)
-        object.__setattr__(traj, "_speed", -m.p.rR * qds[:, THETA_R])
-        return traj
+        return Trajectory(
+            ts, qs, qds, kin, pot, hol, non, -m.p.rR * qds[:, THETA_R], stopped, self.evaluations
+        )
