@@ -24,7 +24,6 @@ from bikesim.identify import identified_critical_speeds, identified_eigenvalues
 from bikesim.model import ModelOptions
 from bikesim.parameters import WhippleParameters
 from bikesim.reference import critical_speeds, eigenvalues
-from bikesim.reference.nonlinear import DELTA, PHI, THETA_R, Torques
 from bikesim.reference.simulate import InitialState, ReferenceSimulator, Trajectory
 from bikesim.reference.steady_turn import SteadyTurn, SteadyTurnSolver
 from bikesim.sim import Simulation, UprightState
@@ -65,15 +64,22 @@ class TrajectoryCase:
 
 #: The issue's trajectory set-ups.
 TRAJECTORY_CASES = (
-    TrajectoryCase("fig4", "4.6 m/s, 0.5 rad/s lean-rate kick (Meijaard 2007 Fig. 4)",
-                   InitialState(speed=4.6, lean_rate=0.5), 5.0),
-    TrajectoryCase("fall3", "3 m/s, 0.5 rad/s kick: weave-unstable, falls",
-                   InitialState(speed=3.0, lean_rate=0.5), 5.0),
-    TrajectoryCase("capsize7", "7 m/s, 0.5 rad/s kick: slow capsize",
-                   InitialState(speed=7.0, lean_rate=0.5), 5.0),
-    TrajectoryCase("lean30", "5 m/s released at 30° lean",
-                   InitialState(speed=5.0, lean=math.radians(30.0)), 5.0),
-)  # fmt: skip
+    TrajectoryCase(
+        "fig4",
+        "4.6 m/s, 0.5 rad/s lean-rate kick (Meijaard 2007 Fig. 4)",
+        InitialState(speed=4.6, lean_rate=0.5),
+        5.0,
+    ),
+    TrajectoryCase(
+        "fall3", "3 m/s, 0.5 rad/s kick: weave-unstable, falls", InitialState(speed=3.0, lean_rate=0.5), 5.0
+    ),
+    TrajectoryCase(
+        "capsize7", "7 m/s, 0.5 rad/s kick: slow capsize", InitialState(speed=7.0, lean_rate=0.5), 5.0
+    ),
+    TrajectoryCase(
+        "lean30", "5 m/s released at 30° lean", InitialState(speed=5.0, lean=math.radians(30.0)), 5.0
+    ),
+)
 
 
 @dataclass(frozen=True)
@@ -115,8 +121,11 @@ def compare_trajectory(
     ref = reference if reference is not None else reference_trajectory(params, case, sample)
     sim = Simulation(params, mode=mode, options=options)
     s = case.initial
-    sim.set_upright(UprightState(speed=s.speed, lean=s.lean, steer=s.steer, lean_rate=s.lean_rate,
-                                 steer_rate=s.steer_rate))  # fmt: skip
+    sim.set_upright(
+        UprightState(
+            speed=s.speed, lean=s.lean, steer=s.steer, lean_rate=s.lean_rate, steer_rate=s.steer_rate
+        )
+    )
     steps = round(sample / sim.timestep)
     if abs(steps * sim.timestep - sample) > 1e-12:
         raise ValueError(f"sample: {sample} s is not a multiple of the timestep {sim.timestep} s")
@@ -129,8 +138,9 @@ def compare_trajectory(
         lean.append(sim.lean())
         steer.append(sim.steer())
     n = len(lean)
-    return TrajectoryComparison(case.name, mode, ref.t[:n], ref.lean[:n], np.array(lean), ref.steer[:n],
-                                np.array(steer), ref.stopped)  # fmt: skip
+    return TrajectoryComparison(
+        case.name, mode, ref.t[:n], ref.lean[:n], np.array(lean), ref.steer[:n], np.array(steer), ref.stopped
+    )
 
 
 @dataclass(frozen=True)
@@ -147,28 +157,12 @@ class TurnComparison:
 def turn_feedback(solver: SteadyTurnSolver, turn: SteadyTurn, weight: float = 100.0) -> FloatArray:
     """A weak LQR steer-torque feedback K on (φ, δ, φ̇, δ̇) − turn, for unstable turns.
 
-    Designed on the reference model's linearization about the turn (central
-    differences of the steer-torque response); zero at the turn itself, so it does no
-    work on average once the transient has died.  ``weight`` is the control cost R
-    against unit state costs: large is weak.
+    Designed on the reference model's linearization about the turn (the speed state
+    dropped); zero at the turn itself, so it does no work on average once the transient
+    has died.  ``weight`` is the control cost R against unit state costs: large is weak.
     """
-    m = solver.model
-    q0, qd0 = solver.state(turn.lean, turn.steer, turn.speed)
-    x0 = np.array([q0[PHI], q0[DELTA], qd0[PHI], qd0[DELTA], qd0[THETA_R]])
-
-    def f(x: FloatArray, torque: float) -> FloatArray:
-        q = q0.copy()
-        q[PHI], q[DELTA] = x[0], x[1]
-        q = m.complete(q)
-        qd, qdd = m.state_derivative(q, x[2:], Torques(steer=torque))
-        return np.array([qd[PHI], qd[DELTA], qdd[PHI], qdd[DELTA]])
-
-    A = np.empty((4, 4))
-    for j in range(4):
-        dx = np.zeros(5)
-        dx[j] = 1e-6
-        A[:, j] = (f(x0 + dx, turn.steer_torque) - f(x0 - dx, turn.steer_torque)) / 2e-6
-    B = ((f(x0, turn.steer_torque + 1e-4) - f(x0, turn.steer_torque - 1e-4)) / 2e-4)[:, None]
+    A, B = solver.linearization(turn.lean, turn.steer, turn.speed, turn.steer_torque)
+    A, B = A[:4, :4], B[:4]
     P = scipy.linalg.solve_continuous_are(A, B, np.eye(4), np.array([[weight]]))
     return (B.T @ P / weight)[0]
 
@@ -224,8 +218,14 @@ class Row:
         return bool(self.error <= self.tolerance)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"quantity": self.quantity, "mujoco": self.mujoco, "reference": self.reference,
-                "error": self.error, "tolerance": self.tolerance, "pass": self.passed}  # fmt: skip
+        return {
+            "quantity": self.quantity,
+            "mujoco": self.mujoco,
+            "reference": self.reference,
+            "error": self.error,
+            "tolerance": self.tolerance,
+            "pass": self.passed,
+        }
 
 
 def regression_report(
@@ -244,25 +244,53 @@ def regression_report(
     say("eigenvalues")
     got = identified_eigenvalues(params, speeds, mode=mode, options=options, method="step")
     ref = eigenvalues(params, speeds)
-    rows.append(Row("eigenvalues 0.5-10 m/s (max relative error)", float("nan"), float("nan"),
-                    max_eigenvalue_error(got, ref), TOLERANCES["eigenvalues"][mode]))  # fmt: skip
+    rows.append(
+        Row(
+            "eigenvalues 0.5-10 m/s (max relative error)",
+            float("nan"),
+            float("nan"),
+            max_eigenvalue_error(got, ref),
+            TOLERANCES["eigenvalues"][mode],
+        )
+    )
     weave, capsize = identified_critical_speeds(params, mode=mode, options=options, method="step")
     ref_weave, ref_capsize = critical_speeds(params)
     for name, value, reference in (
         ("weave speed [m/s]", weave, ref_weave),
         ("capsize speed [m/s]", capsize, ref_capsize),
     ):
-        rows.append(Row(name, _num(value), _num(reference), relative_difference(value, reference),
-                        TOLERANCES["critical_speeds"][mode]))  # fmt: skip
+        rows.append(
+            Row(
+                name,
+                _num(value),
+                _num(reference),
+                relative_difference(value, reference),
+                TOLERANCES["critical_speeds"][mode],
+            )
+        )
     for case in TRAJECTORY_CASES:
         say(f"trajectory {case.name}")
         cmp = compare_trajectory(params, case, mode, options)
         tol = TOLERANCES["trajectory_angle_falling" if cmp.stopped else "trajectory_angle"][mode]
         end = f"{cmp.t[-1]:.2f} s" + (" (fell)" if cmp.stopped else "")
-        rows.append(Row(f"{case.name}: max lean error over {end} [rad]", float(cmp.lean_mujoco[-1]),
-                        float(cmp.lean_reference[-1]), cmp.lean_error, tol))  # fmt: skip
-        rows.append(Row(f"{case.name}: max steer error over {end} [rad]", float(cmp.steer_mujoco[-1]),
-                        float(cmp.steer_reference[-1]), cmp.steer_error, tol))  # fmt: skip
+        rows.append(
+            Row(
+                f"{case.name}: lean at the end; max error over {end} [rad]",
+                float(cmp.lean_mujoco[-1]),
+                float(cmp.lean_reference[-1]),
+                cmp.lean_error,
+                tol,
+            )
+        )
+        rows.append(
+            Row(
+                f"{case.name}: steer at the end; max error over {end} [rad]",
+                float(cmp.steer_mujoco[-1]),
+                float(cmp.steer_reference[-1]),
+                cmp.steer_error,
+                tol,
+            )
+        )
     solver = SteadyTurnSolver(params)
     for lean_deg in leans_deg:
         say(f"steady turn {lean_deg:g} deg")
@@ -287,10 +315,24 @@ def regression_report(
                 TOLERANCES["turn_yaw_rate"][mode],
             )
         )
-        rows.append(Row(f"{label}: lean [rad]", c.lean, turn.lean, abs(c.lean - turn.lean),
-                        TOLERANCES["turn_angle"][mode]))  # fmt: skip
-        rows.append(Row(f"{label}: steer [rad]", c.steer, turn.steer, abs(c.steer - turn.steer),
-                        TOLERANCES["turn_angle"][mode]))  # fmt: skip
+        rows.append(
+            Row(
+                f"{label}: lean [rad]",
+                c.lean,
+                turn.lean,
+                abs(c.lean - turn.lean),
+                TOLERANCES["turn_angle"][mode],
+            )
+        )
+        rows.append(
+            Row(
+                f"{label}: steer [rad]",
+                c.steer,
+                turn.steer,
+                abs(c.steer - turn.steer),
+                TOLERANCES["turn_angle"][mode],
+            )
+        )
     return rows
 
 

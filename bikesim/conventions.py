@@ -136,9 +136,11 @@ def _qmul(a: FloatArray, b: FloatArray) -> FloatArray:
 
 
 def mujoco_free_joint_state(
-    position: FloatArray, angles: tuple[float, float, float], velocity: FloatArray,
+    position: FloatArray,
+    angles: tuple[float, float, float],
+    velocity: FloatArray,
     angle_rates: tuple[float, float, float],
-) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+) -> tuple[FloatArray, FloatArray]:
     """The rear frame's free joint (qpos 7, qvel 6) from Meijaard-frame quantities.
 
     ``position``/``velocity``: rear wheel centre and its velocity in the Meijaard world

@@ -86,8 +86,16 @@ class ModelOptions:
     """Control range of the steer motor, ± [N m]."""
 
     def __post_init__(self) -> None:
-        positive = ("timestep", "tyre_half_width", "friction", "solref_normal", "impratio",
-                    "solver_tolerance", "pedal_torque_limit", "steer_torque_limit")  # fmt: skip
+        positive = (
+            "timestep",
+            "tyre_half_width",
+            "friction",
+            "solref_normal",
+            "impratio",
+            "solver_tolerance",
+            "pedal_torque_limit",
+            "steer_torque_limit",
+        )
         for name in positive:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
@@ -138,8 +146,10 @@ def build_bicycle_spec(p: WhippleParameters, options: ModelOptions | None = None
 
     _add_defaults(spec)
     _add_bodies(spec, p, o)
-    for name, joint, limit in ((names.PEDAL, names.REAR_WHEEL_JOINT, o.pedal_torque_limit),
-                               (names.STEER_MOTOR, names.STEER, o.steer_torque_limit)):  # fmt: skip
+    for name, joint, limit in (
+        (names.PEDAL, names.REAR_WHEEL_JOINT, o.pedal_torque_limit),
+        (names.STEER_MOTOR, names.STEER, o.steer_torque_limit),
+    ):
         spec.add_actuator(
             name=name,
             target=joint,
@@ -196,22 +206,47 @@ def _add_bodies(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> N
     crank = np.array([0.35 * p.w, 0.0, p.rR]) - rear_centre
     rider = point_to_mujoco(p.xB, 0.0, p.zB) - rear_centre
     seat = crank + 0.8 * (rider - crank)
-    for name, a, b in (("chain_stay", [0.0, 0.0, 0.0], crank), ("seat_stay", [0.0, 0.0, 0.0], seat),
-                       ("seat_tube", crank, seat), ("down_tube", crank, head_bottom - rear_centre),
-                       ("top_tube", seat, head_top - rear_centre)):  # fmt: skip
+    for name, a, b in (
+        ("chain_stay", [0.0, 0.0, 0.0], crank),
+        ("seat_stay", [0.0, 0.0, 0.0], seat),
+        ("seat_tube", crank, seat),
+        ("down_tube", crank, head_bottom - rear_centre),
+        ("top_tube", seat, head_top - rear_centre),
+    ):
         _capsule(rear, visual_class, a, b, 0.015, name)
-    rear.add_geom(default=visual_class, name="rider", type=mujoco.mjtGeom.mjGEOM_ELLIPSOID,
-                  size=[0.18, 0.2, 0.4], pos=rider, rgba=[0.8, 0.5, 0.3, 0.35])  # fmt: skip
+    rear.add_geom(
+        default=visual_class,
+        name="rider",
+        type=mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+        size=[0.18, 0.2, 0.4],
+        pos=rider,
+        rgba=[0.8, 0.5, 0.3, 0.35],
+    )
 
-    rear.add_camera(name=names.TRACKING_CAMERA, mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
-                    pos=[-2.5, -3.5, 1.2], xyaxes=[0.814, -0.581, 0.0, 0.15, 0.21, 0.966])  # fmt: skip
+    rear.add_camera(
+        name=names.TRACKING_CAMERA,
+        mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+        pos=[-2.5, -3.5, 1.2],
+        xyaxes=[0.814, -0.581, 0.0, 0.15, 0.21, 0.966],
+    )
 
-    _add_wheel(rear, tyre_class, names.REAR_WHEEL, names.REAR_WHEEL_JOINT, names.REAR_TYRE,
-               p.mR, p.IRxx, p.IRyy, p.rR, o.tyre_half_width)  # fmt: skip
+    _add_wheel(
+        rear,
+        tyre_class,
+        names.REAR_WHEEL,
+        names.REAR_WHEEL_JOINT,
+        names.REAR_TYRE,
+        p.mR,
+        p.IRxx,
+        p.IRyy,
+        p.rR,
+        o.tyre_half_width,
+    )
 
     front = rear.add_body(name=names.FRONT_FRAME, pos=front_centre - rear_centre)
-    front.add_joint(name=names.STEER, type=mujoco.mjtJoint.mjJNT_HINGE,
-                    pos=steer_point - front_centre, axis=steer_axis)  # fmt: skip
+    front.add_joint(
+        name=names.STEER, type=mujoco.mjtJoint.mjJNT_HINGE, pos=steer_point - front_centre, axis=steer_axis
+    )
     front.explicitinertial = True
     front.mass = p.mH
     front.ipos = point_to_mujoco(p.xH, 0.0, p.zH) - front_centre
@@ -220,8 +255,18 @@ def _add_bodies(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> N
     bar, half_bar = head_top - front_centre, np.array([0.0, 0.25, 0.0])
     _capsule(front, visual_class, bar + half_bar, bar - half_bar, 0.012, "handlebar")
 
-    _add_wheel(front, tyre_class, names.FRONT_WHEEL, names.FRONT_WHEEL_JOINT, names.FRONT_TYRE,
-               p.mF, p.IFxx, p.IFyy, p.rF, o.tyre_half_width)  # fmt: skip
+    _add_wheel(
+        front,
+        tyre_class,
+        names.FRONT_WHEEL,
+        names.FRONT_WHEEL_JOINT,
+        names.FRONT_TYRE,
+        p.mF,
+        p.IFxx,
+        p.IFyy,
+        p.rF,
+        o.tyre_half_width,
+    )
 
 
 def _add_wheel(
@@ -251,30 +296,46 @@ def _add_wheel(
 def _capsule(
     body: mujoco.MjsBody, cls: mujoco.MjsDefault, a: object, b: object, radius: float, name: str
 ) -> None:
-    body.add_geom(default=cls, name=name, type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                  size=[radius, 0.0, 0.0],
-                  fromto=np.concatenate([np.asarray(a, float), np.asarray(b, float)]))  # fmt: skip
+    body.add_geom(
+        default=cls,
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        size=[radius, 0.0, 0.0],
+        fromto=np.concatenate([np.asarray(a, float), np.asarray(b, float)]),
+    )
 
 
 def _add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> None:
     spec.modelname = "bicycle scene"
     spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
     spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
-    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
-                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=512, height=512,
-                     rgb1=[0.6, 0.75, 0.9], rgb2=[0.1, 0.15, 0.25])  # fmt: skip
-    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=512, height=512,
-                     rgb1=[0.2, 0.3, 0.4], rgb2=[0.1, 0.2, 0.3])  # fmt: skip
+    spec.add_texture(
+        name="sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        width=512,
+        height=512,
+        rgb1=[0.6, 0.75, 0.9],
+        rgb2=[0.1, 0.15, 0.25],
+    )
+    spec.add_texture(
+        name="grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        width=512,
+        height=512,
+        rgb1=[0.2, 0.3, 0.4],
+        rgb2=[0.1, 0.2, 0.3],
+    )
     spec.add_material(name="grid", textures=["", "grid"], texrepeat=[1.0, 1.0], reflectance=0.1)
     world = spec.worldbody
-    world.add_geom(name=names.FLOOR, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05],
-                   material="grid")  # fmt: skip
+    world.add_geom(name=names.FLOOR, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05], material="grid")
     world.add_light(
         name="sun", pos=[0.0, 0.0, 6.0], dir=[0.0, 0.0, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
     )
-    world.add_camera(name=names.SIDE_CAMERA, pos=[0.5 * p.w, -4.0, 1.0],
-                     xyaxes=[1.0, 0.0, 0.0, 0.0, 0.2, 1.0])  # fmt: skip
+    world.add_camera(
+        name=names.SIDE_CAMERA, pos=[0.5 * p.w, -4.0, 1.0], xyaxes=[1.0, 0.0, 0.0, 0.0, 0.2, 1.0]
+    )
     for tyre in (names.REAR_TYRE, names.FRONT_TYRE):
         spec.add_pair(
             name=f"{tyre}_floor",

@@ -61,8 +61,20 @@ def library_path() -> Path:
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
         out = Path(tmp) / target.name
-        cmd = [compiler, "-O2", "-shared", "-fPIC", "-I", str(include), str(SOURCE), "-o", str(out),
-               str(lib), f"-Wl,-rpath,{lib.parent}", "-lm"]  # fmt: skip
+        cmd = [
+            compiler,
+            "-O2",
+            "-shared",
+            "-fPIC",
+            "-I",
+            str(include),
+            str(SOURCE),
+            "-o",
+            str(out),
+            str(lib),
+            f"-Wl,-rpath,{lib.parent}",
+            "-lm",
+        ]
         result = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if result.returncode != 0:
             raise NativeBuildError(f"compiling {SOURCE.name} failed:\n{result.stderr.strip()}")

@@ -247,9 +247,7 @@ class Simulation:
         d.qvel[:] = G @ u
         self.forward()
 
-    def set_meijaard_state(
-        self, coordinates: FloatArray, rates: FloatArray, time: float = 0.0
-    ) -> None:  # fmt: skip
+    def set_meijaard_state(self, coordinates: FloatArray, rates: FloatArray, time: float = 0.0) -> None:
         """Set the state from the reference model's nine coordinates and their rates.
 
         ``coordinates`` = (X, Y, Z, ψ, φ, θ, δ, θ_R, θ_F) in the Meijaard frame with (X, Y, Z)

@@ -44,10 +44,18 @@ def main(argv: list[str] | None = None) -> int:
     # where they cross, so connecting lines would jump between branches.
     ax.plot(np.repeat(fine, 4), ref.real.ravel(), ".", color="k", ms=1.2, label="Re λ, reference")
     oscillatory = np.abs(ref.imag) > 1e-9
-    ax.plot(np.repeat(fine, 4)[oscillatory.ravel()], np.abs(ref.imag)[oscillatory], ".", color="0.6",
-            ms=1.2, label="|Im λ|, reference")  # fmt: skip
-    styles: dict[str, dict[str, Any]] = {"exact": dict(marker="o", mfc="none", color="tab:blue", ms=7),
-              "fast": dict(marker="x", color="tab:red", ms=6)}  # fmt: skip
+    ax.plot(
+        np.repeat(fine, 4)[oscillatory.ravel()],
+        np.abs(ref.imag)[oscillatory],
+        ".",
+        color="0.6",
+        ms=1.2,
+        label="|Im λ|, reference",
+    )
+    styles: dict[str, dict[str, Any]] = {
+        "exact": dict(marker="o", mfc="none", color="tab:blue", ms=7),
+        "fast": dict(marker="x", color="tab:red", ms=6),
+    }
     for mode, vals in sims.items():
         label = f"MuJoCo, {mode} mode"
         ax.plot(np.repeat(markers, 4), vals.real.ravel(), ls="none", label=f"Re λ, {label}", **styles[mode])

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -18,10 +19,14 @@ from typing import Any
 import numpy as np
 
 from bikesim.analysis import max_eigenvalue_error, relative_difference
+from bikesim.compare import TRAJECTORY_CASES, compare_trajectory, compare_turn, reference_trajectory
 from bikesim.experiments import kick_run, step_rate
 from bikesim.identify import identified_critical_speeds, identified_eigenvalues
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import canonical_matrices, critical_speeds, eigenvalues, published
+from bikesim.reference.benchmarks import basu_mandal_accelerations, linearized_matrices
+from bikesim.reference.simulate import InitialState, ReferenceSimulator
+from bikesim.reference.steady_turn import SteadyTurnSolver
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "docs" / "results"
@@ -39,14 +44,106 @@ def matrix_rows() -> list[dict[str, Any]]:
         nonzero = pub != 0.0
         rel = float(np.max(np.abs(got[nonzero] - pub[nonzero]) / np.abs(pub[nonzero])))
         exact_zeros = bool(np.all(got[~nonzero] == 0.0))
-        rows.append(row(f"reference {name} (max relative error{'' if exact_zeros else ', zeros NOT exact'})",
-                        "14 decimals", rel, 1e-12, "[M2007] §5 eq. (5.3)–(5.6)"))  # fmt: skip
+        rows.append(
+            row(
+                f"reference {name} (max relative error{'' if exact_zeros else ', zeros NOT exact'})",
+                "14 decimals",
+                rel,
+                1e-12,
+                "[M2007] §5 eq. (5.3)–(5.6)",
+            )
+        )
     return rows
 
 
 def row(quantity: str, published_value: str, value: float, tolerance: float, source: str) -> dict[str, Any]:
-    return {"quantity": quantity, "published": published_value, "bikesim": value, "tolerance": tolerance,
-            "pass": bool(value <= tolerance), "source": source}  # fmt: skip
+    return {
+        "quantity": quantity,
+        "published": published_value,
+        "bikesim": value,
+        "tolerance": tolerance,
+        "pass": bool(value <= tolerance),
+        "source": source,
+    }
+
+
+def nonlinear_rows() -> list[dict[str, Any]]:
+    """Issue #3: the nonlinear reference and MuJoCo against it."""
+    rows = []
+    bm = basu_mandal_accelerations(BENCHMARK)
+    rows.append(
+        row(
+            "nonlinear reference: Basu-Mandal Table 1 accelerations (max abs error)",
+            "13–14 digits",
+            max(abs(a - b) for a, b in bm.values()),
+            1e-10,
+            "[BM2007] Table 1",
+        )
+    )
+    lin = linearized_matrices(BENCHMARK)
+    lin_ref = canonical_matrices(BENCHMARK)
+    err = max(
+        float(np.max(np.abs(getattr(lin, k) - getattr(lin_ref, k))) / np.max(np.abs(getattr(lin_ref, k))))
+        for k in ("M", "C1", "K0", "K2")
+    )
+    rows.append(
+        row(
+            "nonlinear reference linearized: M, C1, K0, K2 (max relative error)",
+            "App. A",
+            err,
+            1e-8,
+            "[M2007] eq. (5.1)",
+        )
+    )
+    traj = ReferenceSimulator(BENCHMARK).run(InitialState(speed=5.0, lean_rate=0.5), 10.0)
+    rows.append(
+        row(
+            "nonlinear reference: energy drift, 10 s at 5 m/s after a kick",
+            "0",
+            traj.energy_drift,
+            1e-9,
+            "no dissipation",
+        )
+    )
+    rows.append(
+        row(
+            "nonlinear reference: constraint residuals over that run",
+            "0",
+            float(max(traj.holonomic_residual.max(), traj.nonholonomic_residual.max())),
+            1e-10,
+            "constraints [Chen 2005] eqs. 10–27",
+        )
+    )
+    fig4 = TRAJECTORY_CASES[0]
+    ref = reference_trajectory(BENCHMARK, fig4)
+    for mode, tol in (("exact", 1e-4), ("fast", 1e-3)):
+        cmp = compare_trajectory(BENCHMARK, fig4, mode, reference=ref)
+        rows.append(
+            row(
+                f"MuJoCo {mode} mode vs reference: lean over 5 s, Fig. 4 set-up (max abs) [rad]",
+                "reference",
+                cmp.lean_error,
+                tol,
+                "[M2007] Fig. 4 set-up",
+            )
+        )
+    solver = SteadyTurnSolver(BENCHMARK)
+    turns = [solver.solve(lean=math.radians(d), speed=5.0) for d in (5.0, 10.0, 20.0, 30.0)]
+    for mode, tol in (("fast", 1e-2), ("exact", 1e-4)):
+        errors = [
+            relative_difference(compare_turn(BENCHMARK, t, mode, solver=solver).radius_rear, t.radius_rear)
+            for t in turns
+        ]
+        rows.append(
+            row(
+                f"MuJoCo {mode} mode vs reference: steady-turn radius, leans 5–30° at 5 m/s (max rel.)",
+                "reference",
+                max(errors),
+                tol,
+                "[Chen 2005] §4",
+            )
+        )
+    return rows
 
 
 def build() -> list[dict[str, Any]]:
@@ -74,11 +171,22 @@ def build() -> list[dict[str, Any]]:
     table2 = np.array([published.TABLE2_EIGENVALUES[v] for v in range(11)])
     ours = eigenvalues(BENCHMARK, range(11))
     pub_sorted = np.array([sorted(r, key=lambda z: (z.real, z.imag)) for r in table2])
-    rows.append(row("reference eigenvalues v = 0…10 m/s (max abs error) [1/s]", "14 decimals",
-                    float(np.max(np.abs(ours - pub_sorted))), 1e-12, "[M2007] Table 2(b,c)"))  # fmt: skip
+    rows.append(
+        row(
+            "reference eigenvalues v = 0…10 m/s (max abs error) [1/s]",
+            "14 decimals",
+            float(np.max(np.abs(ours - pub_sorted))),
+            1e-12,
+            "[M2007] Table 2(b,c)",
+        )
+    )
     ref = eigenvalues(BENCHMARK, SPEEDS)
-    for mode, method, tol in (("exact", "continuous", 1e-4), ("exact", "step", 1e-4),
-                              ("fast", "step", 5e-3), ("fast", "continuous", float("nan"))):  # fmt: skip
+    for mode, method, tol in (
+        ("exact", "continuous", 1e-4),
+        ("exact", "step", 1e-4),
+        ("fast", "step", 5e-3),
+        ("fast", "continuous", float("nan")),
+    ):
         got = identified_eigenvalues(BENCHMARK, SPEEDS, mode=mode, method=method)
         label = "step map at default dt" if method == "step" else "vector field"
         rows.append(
@@ -130,11 +238,19 @@ def build() -> list[dict[str, Any]]:
                 "no dissipation in [M2007]",
             )
         )
+    rows += nonlinear_rows()
     for mode, floor in (("fast", 100_000.0), ("exact", 10_000.0)):
         rate = step_rate(mode=mode)
-        rows.append({"quantity": f"{mode} mode mj_step rate, one thread [steps/s]", "published": "—",
-                     "bikesim": rate, "tolerance": floor, "pass": bool(rate >= floor),
-                     "source": "issue #2 floor (≥)"})  # fmt: skip
+        rows.append(
+            {
+                "quantity": f"{mode} mode mj_step rate, one thread [steps/s]",
+                "published": "—",
+                "bikesim": rate,
+                "tolerance": floor,
+                "pass": bool(rate >= floor),
+                "source": "issue #2 floor (≥)",
+            }
+        )
     return rows
 
 

@@ -97,8 +97,19 @@ def test_committed_assets_are_current(tmp_path) -> None:
 def test_scene_file_compiles_to_the_built_model() -> None:
     from_file = mujoco.MjModel.from_xml_path(str(names.SCENE_XML))
     built = build_scene_spec(BENCHMARK).compile()
-    for field in ("body_mass", "body_inertia", "body_ipos", "body_iquat", "body_pos", "jnt_axis", "jnt_pos",
-                  "pair_friction", "pair_solref", "pair_solreffriction", "actuator_ctrlrange"):  # fmt: skip
+    for field in (
+        "body_mass",
+        "body_inertia",
+        "body_ipos",
+        "body_iquat",
+        "body_pos",
+        "jnt_axis",
+        "jnt_pos",
+        "pair_friction",
+        "pair_solref",
+        "pair_solreffriction",
+        "actuator_ctrlrange",
+    ):
         np.testing.assert_array_equal(getattr(from_file, field), getattr(built, field), err_msg=field)
     tyres = [from_file.geom(g).id for g in (names.REAR_TYRE, names.FRONT_TYRE)]
     np.testing.assert_array_equal(from_file.geom_size[tyres], built.geom_size[tyres])

@@ -140,8 +140,9 @@ def test_exact_mode_runs_in_multithreaded_rollouts(exact: Simulation) -> None:
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state = np.zeros(mujoco.mj_stateSize(m, spec))
     mujoco.mj_getState(m, d, state, spec)
-    states, _ = rollout.rollout(m, [mujoco.MjData(m) for _ in range(2)], np.tile(state, (4, 1)),
-                                np.zeros((4, 400, m.nu)))  # fmt: skip
+    states, _ = rollout.rollout(
+        m, [mujoco.MjData(m) for _ in range(2)], np.tile(state, (4, 1)), np.zeros((4, 400, m.nu))
+    )
     exact.step(400)
     mujoco.mj_getState(m, d, state, spec)
     for k in range(4):
@@ -150,9 +151,13 @@ def test_exact_mode_runs_in_multithreaded_rollouts(exact: Simulation) -> None:
 
 @pytest.mark.parametrize(
     ("field", "value", "rule"),
-    [("speed", math.nan, "finite"), ("lean", math.pi / 2, "pi/2"), ("steer", -2.0, "pi/2"),
-     ("lean_rate", "fast", "finite")],
-)  # fmt: skip
+    [
+        ("speed", math.nan, "finite"),
+        ("lean", math.pi / 2, "pi/2"),
+        ("steer", -2.0, "pi/2"),
+        ("lean_rate", "fast", "finite"),
+    ],
+)
 def test_initial_state_is_validated(field: str, value: object, rule: str) -> None:
     kwargs: dict[str, object] = {"speed": 3.0, field: value}
     with pytest.raises(ParameterError, match=f"^{field}: .*{re.escape(rule)}"):

@@ -298,11 +298,18 @@ class WhippleModel:
             sa, ca = math.sin(a), math.cos(a)
             contact_dirs.append((R[:, 0] * sa + R[:, 2] * ca, R[:, 0] * ca - R[:, 2] * sa))
         return Pose(
-            R=np.array([RB, RB, RH, RH]), Jv=Jv, Jw=Jw,
+            R=np.array([RB, RB, RH, RH]),
+            Jv=Jv,
+            Jw=Jw,
             com=np.array([c + r_B, c, c + r_S + r_H, c + r_S + r_F]),
-            n1=n1, n2=n2, a_w=a_w, hF=hF, r_S=r_S, r_com=np.array([r_B, np.zeros(3), r_H, r_F]),
+            n1=n1,
+            n2=n2,
+            a_w=a_w,
+            hF=hF,
+            r_S=r_S,
+            r_com=np.array([r_B, np.zeros(3), r_H, r_F]),
             contact_dirs=(contact_dirs[0], contact_dirs[1]),
-        )  # fmt: skip
+        )
 
     def motion(self, pose: Pose, qd: FloatArray) -> Motion:
         """Angular velocities and the accelerations of the bodies with q̈ = 0.
@@ -328,9 +335,14 @@ class WhippleModel:
 
         a_S = carry(pose.r_S.tolist(), w_B, al_B)
         r_com = pose.r_com.tolist()
-        a_bias = np.array([carry(r_com[_B], w_B, al_B), (0.0, 0.0, 0.0),
-                           _ax(1.0, a_S, carry(r_com[_H], w_H, al_H)),
-                           _ax(1.0, a_S, carry(r_com[_F], w_H, al_H))])  # fmt: skip
+        a_bias = np.array(
+            [
+                carry(r_com[_B], w_B, al_B),
+                (0.0, 0.0, 0.0),
+                _ax(1.0, a_S, carry(r_com[_H], w_H, al_H)),
+                _ax(1.0, a_S, carry(r_com[_F], w_H, al_H)),
+            ]
+        )
         return Motion(omega=omega, alpha_bias=np.array([al_B, al_R, al_H, al_F]), a_bias=a_bias)
 
     # -- constraints -----------------------------------------------------------------
@@ -402,9 +414,14 @@ class WhippleModel:
         return M, h, G
 
     def _solve(
-        self, q: FloatArray, qd: FloatArray, torques: Torques | None, pose: Pose | None = None,
-        B: FloatArray | None = None, Tt: FloatArray | None = None
-    ) -> FloatArray:  # fmt: skip
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        torques: Torques | None,
+        pose: Pose | None = None,
+        B: FloatArray | None = None,
+        Tt: FloatArray | None = None,
+    ) -> FloatArray:
         t = torques or Torques()
         pose = pose if pose is not None else self.pose(q)
         B = B if B is not None else self.constraint_jacobian(pose)

@@ -11,6 +11,7 @@ reported along the trajectory, with the energy.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -115,7 +116,8 @@ class ReferenceSimulator:
         x[7:] = [s.lean_rate, s.steer_rate, -s.speed / self.model.p.rR]
         return x
 
-    def rhs(self, torques: Torques) -> object:
+    def rhs(self, torques: Torques) -> Callable[[float, FloatArray], FloatArray]:
+        """The integrator's right-hand side f(t, x) under constant ``torques``."""
         coords = list(INDEPENDENT_COORDINATES)
         speeds = list(INDEPENDENT_SPEEDS)
 
@@ -148,8 +150,16 @@ class ReferenceSimulator:
         fallen.terminal = True  # type: ignore[attr-defined]
         n = round(duration / sample)
         t_eval = np.linspace(0.0, n * sample, n + 1)
-        sol = solve_ivp(f, (0.0, t_eval[-1]), x0, method="DOP853", t_eval=t_eval, rtol=self.rtol,
-                        atol=self.atol, events=fallen)  # fmt: skip
+        sol = solve_ivp(
+            f,
+            (0.0, t_eval[-1]),
+            x0,
+            method="DOP853",
+            t_eval=t_eval,
+            rtol=self.rtol,
+            atol=self.atol,
+            events=fallen,
+        )
         if sol.status < 0:
             raise RuntimeError(f"reference integration failed: {sol.message}")
         ts, xs = sol.t, sol.y.T

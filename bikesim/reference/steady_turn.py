@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from scipy.optimize import root
 
 from bikesim.parameters import WhippleParameters
-from bikesim.reference.linear import canonical_matrices
+from bikesim.reference.linear import canonical_matrices, critical_speeds
 from bikesim.reference.nonlinear import (
     ALPHA_F,
     ALPHA_R,
@@ -130,8 +130,11 @@ class SteadyTurnSolver:
     def _contact_speeds(self, q: FloatArray, qd: FloatArray) -> tuple[float, float, FloatArray]:
         """Speeds of the rear and front contact points and the centre-of-mass velocity."""
         points = self._points(q, qd)
-        return (float(np.linalg.norm(points["rear"][1])), float(np.linalg.norm(points["front"][1])),
-                points["com"][1])  # fmt: skip
+        return (
+            float(np.linalg.norm(points["rear"][1])),
+            float(np.linalg.norm(points["front"][1])),
+            points["com"][1],
+        )
 
     def _points(self, q: FloatArray, qd: FloatArray) -> dict[str, tuple[FloatArray, FloatArray]]:
         """Positions and velocities of the two (geometric) contact points and the total CoM."""
@@ -176,23 +179,38 @@ class SteadyTurnSolver:
             )
         guess = self._linear_guess(dict(fixed))
         guess.update(guesses)
-        x0 = np.array([guess[k] for k in unknown])
+        start = time.perf_counter()
+        x, ok = self._root(fixed, unknown, np.array([guess[k] for k in unknown]))
+        if not ok:
+            # Continuation: grow the given angles from a tenth, each solve starting from
+            # the last (the linear guess is poor at large lean and low speed).
+            angles = [k for k in ("lean", "steer") if k in fixed]
+            x = np.array(
+                [self._linear_guess({**fixed, **{k: 0.1 * fixed[k] for k in angles}})[k] for k in unknown]
+            )
+            for frac in np.linspace(0.1, 1.0, 10):
+                x, ok = self._root({**fixed, **{k: frac * fixed[k] for k in angles}}, unknown, x)
+                if not ok:
+                    break
+        elapsed = time.perf_counter() - start
+        values = dict(fixed, **dict(zip(unknown, x, strict=True)))
+        turn = self._describe(values, elapsed)
+        if not ok or turn.residual > 1e-9:
+            raise RuntimeError(f"steady turn not found for {fixed} (residual {turn.residual:.2e})")
+        return turn
 
+    def _root(self, fixed: dict[str, float], unknown: list[str], x0: FloatArray) -> tuple[FloatArray, bool]:
         def residual(x: FloatArray) -> FloatArray:
             values = dict(fixed, **dict(zip(unknown, x, strict=True)))
             acc = self.accelerations(values["lean"], values["steer"], values["speed"], values["steer_torque"])
             return acc[:2]
 
-        start = time.perf_counter()
-        sol = root(residual, x0, method="hybr", options={"xtol": 1e-13})
-        elapsed = time.perf_counter() - start
-        values = dict(fixed, **dict(zip(unknown, sol.x, strict=True)))
-        turn = self._describe(values, elapsed)
-        if turn.residual > 1e-9:
-            raise RuntimeError(
-                f"steady turn not found for {fixed}: {sol.message} (residual {turn.residual:.2e})"
-            )
-        return turn
+        try:
+            sol = root(residual, x0, method="hybr", options={"xtol": 1e-13})
+        except (ValueError, np.linalg.LinAlgError):  # e.g. the front contact lost on the way
+            return x0, False
+        ok = bool(np.all(np.isfinite(sol.x))) and float(np.max(np.abs(residual(sol.x)))) < 1e-9
+        return sol.x, ok
 
     def _linear_guess(self, fixed: dict[str, float]) -> dict[str, float]:
         """Starting values from the linear model: roll row (g K0 + v² K2)[0]·[φ, δ] = 0,
@@ -203,8 +221,6 @@ class SteadyTurnSolver:
         if speed is None:
             if "steer_torque" in fixed and fixed["steer_torque"] == 0.0 and (lean is None or steer is None):
                 # Hands-free: start at the capsize speed, where the family leaves straight running.
-                from bikesim.reference.linear import critical_speeds
-
                 speed = critical_speeds(self.p)[1] or 5.0
             elif lean is not None and steer is not None:
                 num = -(g * L.K0[0, 0] * lean + g * L.K0[0, 1] * steer)
@@ -239,18 +255,31 @@ class SteadyTurnSolver:
             centres[name] = (pos - np.cross(vel, omega) / w2)[:2]
         centre_geo, ground_steer, radii_geo = self._instant_centre(q, pts)
         spread = max(float(np.linalg.norm(c - centre_geo)) for c in centres.values())
-        eig = self._eigenvalues(q, qd, v["steer_torque"])
+        eig = self._eigenvalues(v)
         neutral = int(np.argmin(np.abs(eig)))
         others = np.delete(eig, neutral)
         return SteadyTurn(
-            lean=v["lean"], steer=v["steer"], speed=v["speed"], steer_torque=v["steer_torque"],
-            pitch=float(q[THETA]), yaw_rate=float(qd[PSI]), rear_wheel_rate=float(qd[THETA_R]),
-            front_wheel_rate=float(qd[THETA_F]), contact_angle_rear=float(q[ALPHA_R]),
-            contact_angle_front=float(q[ALPHA_F]), radius_rear=radii["rear"], radius_front=radii["front"],
-            radius_com=radii["com"], radii_geometric=radii_geo, ground_steer=ground_steer,
-            centre_spread=spread, eigenvalues=eig, stable=bool(np.max(others.real) < 0.0),
-            residual=float(np.max(np.abs(qdd[[PHI, DELTA, THETA_R]]))), solve_time=solve_time,
-        )  # fmt: skip
+            lean=v["lean"],
+            steer=v["steer"],
+            speed=v["speed"],
+            steer_torque=v["steer_torque"],
+            pitch=float(q[THETA]),
+            yaw_rate=float(qd[PSI]),
+            rear_wheel_rate=float(qd[THETA_R]),
+            front_wheel_rate=float(qd[THETA_F]),
+            contact_angle_rear=float(q[ALPHA_R]),
+            contact_angle_front=float(q[ALPHA_F]),
+            radius_rear=radii["rear"],
+            radius_front=radii["front"],
+            radius_com=radii["com"],
+            radii_geometric=radii_geo,
+            ground_steer=ground_steer,
+            centre_spread=spread,
+            eigenvalues=eig,
+            stable=bool(np.max(others.real) < 0.0),
+            residual=float(np.max(np.abs(qdd[[PHI, DELTA, THETA_R]]))),
+            solve_time=solve_time,
+        )
 
     def _instant_centre(
         self, q: FloatArray, pts: dict[str, tuple[FloatArray, FloatArray]]
@@ -270,21 +299,29 @@ class SteadyTurnSolver:
         s, _ = np.linalg.solve(np.column_stack([n_r, -n_f]), front - rear)
         centre = rear + s * n_r
         com = pts["com"][0][:2]
-        radii = (float(np.linalg.norm(centre - rear)), float(np.linalg.norm(centre - front)),
-                 float(np.linalg.norm(centre - com)))  # fmt: skip
+        radii = (
+            float(np.linalg.norm(centre - rear)),
+            float(np.linalg.norm(centre - front)),
+            float(np.linalg.norm(centre - com)),
+        )
         return centre, ground_steer, radii
 
-    def _eigenvalues(self, q0: FloatArray, qd0: FloatArray, steer_torque: float) -> ComplexArray:
-        """Eigenvalues of the reduced dynamics (φ, δ, φ̇, δ̇, θ̇_R) about the turn (central FD)."""
+    def linearization(
+        self, lean: float, steer: float, speed: float, steer_torque: float
+    ) -> tuple[FloatArray, FloatArray]:
+        """A (5×5) and B (5×1, steer torque) of the reduced dynamics about a turn.
+
+        State (φ, δ, φ̇, δ̇, θ̇_R); central differences of the nonlinear model.
+        """
         m = self.model
-        torques = Torques(steer=steer_torque)
+        q0, qd0 = self.state(lean, steer, speed)
         x0 = np.array([q0[PHI], q0[DELTA], qd0[PHI], qd0[DELTA], qd0[THETA_R]])
 
-        def f(x: FloatArray) -> FloatArray:
+        def f(x: FloatArray, torque: float) -> FloatArray:
             q = q0.copy()
             q[PHI], q[DELTA] = x[0], x[1]
             q = m.complete(q)
-            qd, qdd = m.state_derivative(q, x[2:], torques)
+            qd, qdd = m.state_derivative(q, x[2:], Torques(steer=torque))
             return np.array([qd[PHI], qd[DELTA], qdd[PHI], qdd[DELTA], qdd[THETA_R]])
 
         A = np.empty((5, 5))
@@ -292,6 +329,11 @@ class SteadyTurnSolver:
             h = 1e-6 * max(1.0, abs(x0[j]))
             dx = np.zeros(5)
             dx[j] = h
-            A[:, j] = (f(x0 + dx) - f(x0 - dx)) / (2 * h)
+            A[:, j] = (f(x0 + dx, steer_torque) - f(x0 - dx, steer_torque)) / (2 * h)
+        B = ((f(x0, steer_torque + 1e-4) - f(x0, steer_torque - 1e-4)) / 2e-4)[:, None]
+        return A, B
+
+    def _eigenvalues(self, v: dict[str, float]) -> ComplexArray:
+        A, _ = self.linearization(v["lean"], v["steer"], v["speed"], v["steer_torque"])
         vals = np.linalg.eigvals(A).astype(complex)
         return vals[np.lexsort((vals.imag, vals.real))]
