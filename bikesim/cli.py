@@ -1,10 +1,11 @@
-"""The ``bikesim`` command line: the benchmark bicycle's linear model, eigenvalues and critical speeds.
+"""The ``bikesim`` command line: the benchmark bicycle's linear model, eigenvalues, critical
+speeds, steady turns, simulations, and the MuJoCo-against-reference regression report.
 
 Every subcommand takes ``--params P``, where ``P`` is a preset name (``benchmark``,
 Meijaard et al. 2007, Table 1) or the path of a ``.toml`` or ``.json`` file holding
 exactly the 26 parameter symbols (see :func:`bikesim.parameters.save_parameters`).
-``--json`` prints one JSON object on stdout instead of a table; complex numbers
-are written as ``[re, im]`` pairs.
+``--json`` prints one JSON value on stdout instead of a table (an object; for
+``equilibria`` a list of objects); complex numbers are written as ``[re, im]`` pairs.
 
 Usage examples::
 
@@ -25,18 +26,45 @@ Usage examples::
     bikesim table --params benchmark
     bikesim table --params benchmark --speeds 0,0.25,..,10 --json
 
+    # steady turns of the nonlinear reference at each lean [deg], given the speed or the
+    # steer angle [deg]; JSON: a list of SteadyTurn.as_dict() objects
+    bikesim equilibria --params benchmark --lean 5,10,20,30 --speed 5
+    bikesim equilibria --params benchmark --lean 0,5,..,30 --steer 3 --json
+    bikesim equilibria --params benchmark --lean -30,-20,..,-10 --steer -3
+
+    # the motion from an upright-frame initial state (lean, steer in deg; rates in rad/s),
+    # hands free or under a constant steer torque, sampled every --sample s (default 0.01;
+    # for MuJoCo a multiple of its timestep), until --duration or a fall (|lean| >= 45 deg);
+    # JSON: {"t", "lean", "steer", "yaw", "speed", "energy": [...], "stopped": null or why}
+    bikesim simulate --params benchmark --source reference --speed 4.6 --lean-rate 0.5 --duration 5
+    bikesim simulate --params benchmark --source mujoco --mode exact --speed 4.6 --lean-rate 0.5 \
+        --duration 5 --json
+
+    # the regression report: every quantity of bikesim.compare.regression_report with its
+    # tolerance, for both contact modes (or one, with --mode); progress on stderr (not with --json)
+    bikesim compare --params benchmark
+    bikesim compare --params benchmark --mode exact --json
+
 ``python -m bikesim`` is the same program.
 
 Speeds (``--speeds SPEC``) are a comma-separated list of numbers (``0,0.5,1``) or
 an arithmetic progression ``first,second,..,last`` (``0,0.5,..,10`` is 0 to 10 in
 steps of 0.5, both ends included); every speed must be finite and >= 0, and
-``last`` must lie on the progression.
+``last`` must lie on the progression.  ``--lean`` of ``equilibria`` is written the same
+way, in degrees, of either sign and with |lean| < 90 (a value that starts with a minus
+sign may follow the option as ``--lean -30,-20,..,30`` or ``--lean=-30,-20,..,30``).
+Angles in the output are in radians, except where a key or column says deg; lean, steer
+and yaw are positive to the right (Meijaard et al. 2007).  In JSON, NaN and infinities
+are written as null.
 
 Exit status: 0 on success; 2 for bad input (an unknown preset, an unreadable or
 invalid parameter file, a bad option value, an unknown or missing option), with
 one line ``bikesim: error: <message>`` on stderr; 1, also with one line on
 stderr, when the computation itself fails (e.g. the exact mode's C callback
-cannot be built, or an identification finds no equilibrium).
+cannot be built, an identification finds no equilibrium, or ``equilibria`` finds no
+steady turn at a lean; the line names the lean).  ``compare`` exits with 1 when a quantity
+exceeds its tolerance, after printing the whole report (with a one-line complaint on stderr
+unless ``--json``: the JSON's ``"passed"`` is false).
 """
 
 from __future__ import annotations
@@ -66,7 +94,20 @@ from bikesim.reference.linear import (
     state_space,
 )
 
-__all__ = ["DEFAULT_TABLE_SPEEDS", "UsageError", "build_parser", "main", "max_relative_error", "parse_speeds"]
+__all__ = [
+    "DEFAULT_TABLE_SPEEDS",
+    "LEANS",
+    "SPEEDS",
+    "CommandResult",
+    "NumberList",
+    "UsageError",
+    "build_parser",
+    "main",
+    "max_relative_error",
+    "parse_leans",
+    "parse_numbers",
+    "parse_speeds",
+]
 
 PROG = "bikesim"
 #: Speeds of ``bikesim table`` when ``--speeds`` is not given.
@@ -84,10 +125,32 @@ EIG_DECIMALS = 9
 SPEED_DECIMALS = 10
 #: Significant digits of the matrices in the text output of ``bikesim linear``.
 MATRIX_DIGITS = 14
+#: Leans and steer angles given in degrees must satisfy |angle| < this.
+MAX_ANGLE_DEG = 90.0
+#: ``bikesim simulate`` stops when |lean| reaches this (the bicycle has fallen).
+FALL_LEAN_DEG = 45.0
+#: Sampling interval of ``bikesim simulate`` when ``--sample`` is not given [s].
+DEFAULT_SAMPLE = 0.01
+#: The most samples one ``bikesim simulate`` run may have.
+MAX_SAMPLES = 1_000_000
+#: A duration may exceed a whole number of samples by this fraction of a sample (round-off).
+SAMPLE_TOL = 1e-9
 
 ComplexArray = NDArray[np.complex128]
 FloatArray = NDArray[np.float64]
 Payload = dict[str, Any]
+
+
+@dataclass(frozen=True)
+class CommandResult:
+    """What a command prints on stdout, its exit status, and a one-line complaint for stderr."""
+
+    output: str
+    status: int = 0
+    error: str | None = None
+
+
+Handler = Callable[[argparse.Namespace], "str | CommandResult"]
 
 
 class UsageError(Exception):
@@ -123,75 +186,164 @@ def _params_arg(spec: str) -> NamedParameters:
     return NamedParameters(spec, params)
 
 
-def _speed_value(text: str, what: str = "speed") -> float:
+@dataclass(frozen=True)
+class NumberList:
+    """How one kind of number list (``--speeds``, ``--lean``) is named and checked."""
+
+    noun: str
+    """One value, as messages name it: ``speed``."""
+    plural: str
+    example: str
+    """Shown in the message for an empty list or value."""
+    rule: Callable[[float], str | None]
+    """None for an allowed (finite) value, else the rule it breaks (``must be >= 0``)."""
+
+
+def _nonnegative(value: float) -> str | None:
+    return None if value >= 0.0 else "must be >= 0"
+
+
+def _lean_rule(value: float) -> str | None:
+    return None if abs(value) < MAX_ANGLE_DEG else f"must satisfy |lean| < {MAX_ANGLE_DEG:g} deg"
+
+
+#: ``--speeds`` [m/s]: finite and >= 0.
+SPEEDS = NumberList("speed", "speeds", "0,0.5,1 or 0,0.5,..,10", _nonnegative)
+#: ``--lean`` of ``bikesim equilibria`` [deg]: finite, either sign, |lean| < 90.
+LEANS = NumberList("lean", "leans", "5,10,20 or -30,-20,..,30", _lean_rule)
+
+
+def _number_value(text: str, what: str, kind: NumberList) -> float:
     text = text.strip()
     if not text:
-        raise ValueError(f"empty {what}; write numbers separated by commas, e.g. 0,0.5,1 or 0,0.5,..,10")
+        raise ValueError(f"empty {what}; write numbers separated by commas, e.g. {kind.example}")
     try:
         value = float(text)
     except ValueError:
         raise ValueError(f"{what} {text!r} is not a number") from None
     if not math.isfinite(value):
         raise ValueError(f"{what} {text!r} must be finite")
-    if value < 0.0:
-        raise ValueError(f"{what} {text!r} must be >= 0")
+    broken = kind.rule(value)
+    if broken is not None:
+        raise ValueError(f"{what} {text!r} {broken}")
     return value + 0.0  # -0.0 -> 0.0
+
+
+def parse_numbers(spec: str, kind: NumberList = SPEEDS) -> list[float]:
+    """Numbers from ``a,b,c`` (a list) or ``first,second,..,last`` (a progression).
+
+    The progression runs from ``first`` in steps of ``second - first`` (> 0) up to
+    and including ``last``, which must be ``first + n * step`` for a whole n (up to a
+    relative tolerance); its values are ``first + (last - first) * k / n`` so that
+    both ends are exact.  Every value must be finite and obey ``kind.rule``.  Raises
+    :class:`ValueError` with a one-line message.
+
+    >>> parse_numbers("-10,-5,..,10", LEANS)
+    [-10.0, -5.0, 0.0, 5.0, 10.0]
+    """
+    noun, plural = kind.noun, kind.plural
+    items = [item.strip() for item in spec.split(",")]
+    if not spec.strip():
+        raise ValueError(f"no {plural} given; write numbers separated by commas, e.g. {kind.example}")
+    if ".." not in items:
+        if len(items) > MAX_SPEEDS:
+            raise ValueError(f"at most {MAX_SPEEDS} {plural}, got {len(items)}")
+        return [_number_value(item, noun, kind) for item in items]
+    if len(items) != 4 or items[2] != "..":
+        raise ValueError(
+            f"a progression is written first,second,..,last (e.g. {kind.example.split(' or ')[-1]}), "
+            f"got {spec!r}"
+        )
+    first = _number_value(items[0], f"first {noun}", kind)
+    second = _number_value(items[1], f"second {noun}", kind)
+    last = _number_value(items[3], f"last {noun}", kind)
+    step = second - first
+    if not step > 0.0:
+        raise ValueError(f"progression step (second - first) must be > 0, got {items[1]} - {items[0]}")
+    if last < second:
+        raise ValueError(f"last {noun} {items[3]} must be >= the second {noun} {items[1]}")
+    steps = (last - first) / step
+    n = round(steps)
+    if abs(steps - n) > PROGRESSION_TOL * max(1.0, steps):
+        raise ValueError(
+            f"last {noun} {items[3]} is not on the progression {items[0]}, {items[1]}, ... "
+            f"(step {step!r}): it is {steps:.6g} steps from the first"
+        )
+    if n + 1 > MAX_SPEEDS:
+        raise ValueError(f"at most {MAX_SPEEDS} {plural}, the progression {spec!r} has {n + 1}")
+    return [first + (last - first) * k / n for k in range(n)] + [last]
 
 
 def parse_speeds(spec: str) -> list[float]:
     """Speeds [m/s] from ``0,0.5,1`` (a list) or ``first,second,..,last`` (a progression).
 
-    The progression runs from ``first`` in steps of ``second - first`` (> 0) up to
-    and including ``last``, which must be ``first + n * step`` for a whole n (up to a
-    relative tolerance); its values are ``first + (last - first) * k / n`` so that
-    both ends are exact.  Raises :class:`ValueError` with a one-line message.
+    :func:`parse_numbers` with the rule of :data:`SPEEDS` (finite, >= 0).
 
     >>> parse_speeds("0,0.5,..,2")
     [0.0, 0.5, 1.0, 1.5, 2.0]
     >>> parse_speeds("3, 5")
     [3.0, 5.0]
     """
-    items = [item.strip() for item in spec.split(",")]
-    if not spec.strip():
-        raise ValueError("no speeds given; write numbers separated by commas, e.g. 0,0.5,1 or 0,0.5,..,10")
-    if ".." not in items:
-        if len(items) > MAX_SPEEDS:
-            raise ValueError(f"at most {MAX_SPEEDS} speeds, got {len(items)}")
-        return [_speed_value(item) for item in items]
-    if len(items) != 4 or items[2] != "..":
-        raise ValueError(f"a progression is written first,second,..,last (e.g. 0,0.5,..,10), got {spec!r}")
-    first = _speed_value(items[0], "first speed")
-    second = _speed_value(items[1], "second speed")
-    last = _speed_value(items[3], "last speed")
-    step = second - first
-    if not step > 0.0:
-        raise ValueError(f"progression step (second - first) must be > 0, got {items[1]} - {items[0]}")
-    if last < second:
-        raise ValueError(f"last speed {items[3]} must be >= the second speed {items[1]}")
-    steps = (last - first) / step
-    n = round(steps)
-    if abs(steps - n) > PROGRESSION_TOL * max(1.0, steps):
-        raise ValueError(
-            f"last speed {items[3]} is not on the progression {items[0]}, {items[1]}, ... "
-            f"(step {step!r}): it is {steps:.6g} steps from the first"
-        )
-    if n + 1 > MAX_SPEEDS:
-        raise ValueError(f"at most {MAX_SPEEDS} speeds, the progression {spec!r} has {n + 1}")
-    return [first + (last - first) * k / n for k in range(n)] + [last]
+    return parse_numbers(spec, SPEEDS)
 
 
-def _speeds_arg(spec: str) -> list[float]:
-    try:
-        return parse_speeds(spec)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
+def parse_leans(spec: str) -> list[float]:
+    """Leans [deg] for ``bikesim equilibria``: like :func:`parse_speeds`, but either sign
+    and |lean| < 90.
+
+    >>> parse_leans("-5, 5,10")
+    [-5.0, 5.0, 10.0]
+    """
+    return parse_numbers(spec, LEANS)
+
+
+def _list_arg(parse: Callable[[str], list[float]]) -> Callable[[str], list[float]]:
+    def convert(spec: str) -> list[float]:
+        try:
+            return parse(spec)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    return convert
+
+
+_speeds_arg = _list_arg(parse_speeds)
+_leans_arg = _list_arg(parse_leans)
+
+
+def _number_arg(rule: Callable[[float], str | None]) -> Callable[[str], float]:
+    """An option value: a finite number obeying ``rule`` (None, or the rule it breaks)."""
+
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text.strip()!r} is not a number") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{text.strip()!r} must be finite")
+        broken = rule(value)
+        if broken is not None:
+            raise argparse.ArgumentTypeError(f"{text.strip()!r} {broken}")
+        return value + 0.0
+
+    return convert
 
 
 def _speed_arg(text: str) -> float:
     try:
-        return _speed_value(text)
+        return _number_value(text, "speed", SPEEDS)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _angle_rule(name: str, limit_deg: float, why: str = "") -> Callable[[float], str | None]:
+    return lambda value: None if abs(value) < limit_deg else f"must satisfy |{name}| < {limit_deg:g} deg{why}"
+
+
+_finite_arg = _number_arg(lambda value: None)
+_positive_arg = _number_arg(lambda value: None if value > 0.0 else "must be > 0")
+_steer_arg = _number_arg(_angle_rule("steer", MAX_ANGLE_DEG))
+_initial_lean_arg = _number_arg(_angle_rule("lean", FALL_LEAN_DEG, " (the fall limit)"))
 
 
 # -- the parser -------------------------------------------------------------------------------
@@ -209,9 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    def add_command(
-        name: str, help_text: str, handler: Callable[[argparse.Namespace], str]
-    ) -> argparse.ArgumentParser:
+    def add_command(name: str, help_text: str, handler: Handler) -> argparse.ArgumentParser:
         sub = commands.add_parser(name, help=help_text, description=help_text, allow_abbrev=False)
         sub.add_argument(
             "--params",
@@ -220,7 +370,7 @@ def build_parser() -> argparse.ArgumentParser:
             metavar="P",
             help="a preset (benchmark) or a .toml/.json file with the 26 Meijaard et al. (2007) symbols",
         )
-        sub.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+        sub.add_argument("--json", action="store_true", help="print JSON instead of a table")
         sub.set_defaults(handler=handler)
         return sub
 
@@ -279,6 +429,101 @@ def build_parser() -> argparse.ArgumentParser:
         help="MuJoCo linearization: step (the step map at the model's timestep, what a "
         "simulation does; default) or continuous (the vector field)",
     )
+
+    equilibria = add_command(
+        "equilibria",
+        "Steady turns of the nonlinear reference model: at each lean, the steer, speed and steer "
+        "torque that hold it, with a given speed or a given steer angle.",
+        _cmd_equilibria,
+    )
+    equilibria.add_argument(
+        "--lean",
+        required=True,
+        type=_leans_arg,
+        metavar="SPEC",
+        help="leans [deg], positive to the right, |lean| < 90: e.g. 5,10,20,30 or -30,-20,..,30",
+    )
+    fixed = equilibria.add_mutually_exclusive_group(required=True)
+    fixed.add_argument("--speed", type=_speed_arg, default=None, metavar="V", help="rear contact speed [m/s]")
+    fixed.add_argument(
+        "--steer",
+        type=_steer_arg,
+        default=None,
+        metavar="DEG",
+        help="steer angle [deg], positive to the right",
+    )
+
+    simulate = add_command(
+        "simulate",
+        "The motion from an upright-frame initial state, uncontrolled or under a constant steer "
+        f"torque, until --duration or a fall (|lean| >= {FALL_LEAN_DEG:g} deg).",
+        _cmd_simulate,
+    )
+    simulate.add_argument(
+        "--source", required=True, choices=SOURCES, help="the nonlinear reference or the MuJoCo model"
+    )
+    simulate.add_argument(
+        "--mode",
+        choices=MODES,
+        default=None,
+        help="MuJoCo contact mode: fast (soft contacts) or exact (knife-edge constraints); "
+        "default fast; --source mujoco only",
+    )
+    simulate.add_argument(
+        "--speed",
+        required=True,
+        type=_speed_arg,
+        metavar="V",
+        help="forward speed v = -r_R dtheta_R/dt [m/s]",
+    )
+    simulate.add_argument(
+        "--lean",
+        type=_initial_lean_arg,
+        default=0.0,
+        metavar="DEG",
+        help=f"initial lean [deg], positive to the right, |lean| < {FALL_LEAN_DEG:g}; default 0",
+    )
+    simulate.add_argument(
+        "--steer", type=_steer_arg, default=0.0, metavar="DEG", help="initial steer [deg]; default 0"
+    )
+    simulate.add_argument(
+        "--lean-rate", type=_finite_arg, default=0.0, metavar="RAD_S", help="initial lean rate [rad/s]"
+    )
+    simulate.add_argument(
+        "--steer-rate", type=_finite_arg, default=0.0, metavar="RAD_S", help="initial steer rate [rad/s]"
+    )
+    simulate.add_argument(
+        "--steer-torque",
+        type=_finite_arg,
+        default=0.0,
+        metavar="NM",
+        help="constant steer torque T_delta [N m], positive steering right; default 0 (hands free)",
+    )
+    simulate.add_argument(
+        "--duration", required=True, type=_positive_arg, metavar="T", help="length of the run [s]"
+    )
+    simulate.add_argument(
+        "--sample",
+        type=_positive_arg,
+        default=DEFAULT_SAMPLE,
+        metavar="DT",
+        help=f"sampling interval [s]; default {DEFAULT_SAMPLE:g}; for MuJoCo a multiple of the timestep",
+    )
+
+    compare = add_command(
+        "compare",
+        "The regression report: the MuJoCo model against the nonlinear reference (eigenvalues, "
+        "critical speeds, trajectories, steady turns), each quantity with its tolerance; exit "
+        "status 1 when a tolerance is exceeded.",
+        _cmd_compare,
+    )
+    compare.add_argument(
+        "--mode",
+        choices=MODES,
+        default=None,
+        help="MuJoCo contact mode: fast (soft contacts) or exact (knife-edge constraints); "
+        "default both, one after the other",
+    )
     return parser
 
 
@@ -289,9 +534,9 @@ def _mujoco_options(args: argparse.Namespace) -> tuple[str, str]:
     """(mode, method) for --source mujoco; rejects --mode/--method with --source reference."""
     if args.source == "reference":
         for option in ("mode", "method"):
-            if getattr(args, option) is not None:
+            if getattr(args, option, None) is not None:
                 raise UsageError(f"argument --{option}: applies only to --source mujoco")
-    return args.mode or "fast", args.method or "continuous"
+    return args.mode or "fast", getattr(args, "method", None) or "continuous"
 
 
 def _eigenvalues(
@@ -350,7 +595,24 @@ def _optional(x: float | None) -> float | None:
     return None if x is None else _float(x)
 
 
-def _dumps(payload: Payload) -> str:
+def _finite_or_null(x: float) -> float | None:
+    """A plain float, or None (JSON null) for NaN and infinities."""
+    value = float(x)
+    return _float(value) if math.isfinite(value) else None
+
+
+def _json_value(value: object) -> object:
+    """A JSON-ready copy: bools, strings and None kept, other numbers plain floats or null."""
+    if value is None or isinstance(value, bool | str):
+        return value
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, int | float | np.integer | np.floating):
+        return _finite_or_null(float(value))
+    raise TypeError(f"not a JSON value: {value!r}")
+
+
+def _dumps(payload: object) -> str:
     return json.dumps(payload, allow_nan=False) + "\n"
 
 
@@ -551,6 +813,243 @@ def _cmd_table(args: argparse.Namespace) -> str:
     return "\n".join([*header, body, "", footer, note]) + "\n"
 
 
+#: Columns of ``bikesim equilibria``: (key of SteadyTurn.as_dict(), heading, decimals).
+TURN_COLUMNS = (
+    ("lean_deg", "lean [deg]", 6),
+    ("steer_deg", "steer [deg]", 6),
+    ("speed", "v [m/s]", 6),
+    ("steer_torque", "T_delta [N m]", 6),
+    ("pitch_deg", "pitch [deg]", 6),
+    ("yaw_rate", "yaw rate [rad/s]", 6),
+    ("radius_rear", "R rear [m]", 6),
+    ("radius_front", "R front [m]", 6),
+    ("radius_com", "R CoM [m]", 6),
+)
+
+
+def _fixed(x: object, decimals: int) -> str:
+    return f"{x:.{decimals}f}" if isinstance(x, float) else "-"
+
+
+def _cmd_equilibria(args: argparse.Namespace) -> str:
+    from bikesim.reference.steady_turn import SteadyTurnSolver
+
+    named: NamedParameters = args.params
+    solver = SteadyTurnSolver(named.params)
+    leans: list[float] = args.lean
+    if args.speed is not None:
+        given = {"speed": float(args.speed)}
+        condition = f"speed {args.speed!r} m/s"
+    else:
+        given = {"steer": math.radians(args.steer)}
+        condition = f"steer {args.steer!r} deg"
+    turns: list[dict[str, object]] = []
+    for lean_deg in leans:
+        try:
+            with np.errstate(all="ignore"):  # a failed search may divide by zero on its way
+                turn = solver.solve(lean=math.radians(lean_deg), **given)
+        except Exception as exc:
+            reason = " ".join(str(exc).split()) or type(exc).__name__
+            raise RuntimeError(
+                f"no steady turn found at lean {lean_deg!r} deg with {condition}: {reason}"
+            ) from None
+        turns.append({key: _json_value(value) for key, value in turn.as_dict().items()})
+    if args.json:
+        return _dumps(turns)
+    rows = [[heading for _, heading, _ in TURN_COLUMNS] + ["stable"]]
+    for turn_row in turns:
+        cells = [_fixed(turn_row[key], decimals) for key, _, decimals in TURN_COLUMNS]
+        rows.append([*cells, "yes" if turn_row["stable"] else "no"])
+    header = (
+        f"Steady turns of the nonlinear reference model at {condition}; parameters {named.spec}\n"
+        "angles and yaw rate positive to the right (Meijaard et al. 2007); T_delta holds the turn\n"
+        "R = radius of the path of the rear contact, the front contact, the centre of mass\n"
+        "stable: all roots of the linearization about the turn but the neutral one in the left half-plane"
+    )
+    return header + "\n\n" + _render(rows, right=[True] * len(rows[0])) + "\n"
+
+
+def _sample_count(duration: float, sample: float) -> int:
+    """Whole samples in ``duration`` (a duration a hair short of one more counts it)."""
+    n = math.floor(duration / sample + SAMPLE_TOL)
+    if n < 1:
+        raise UsageError(f"argument --sample: {sample!r} s is longer than --duration {duration!r} s")
+    if n > MAX_SAMPLES:
+        raise UsageError(
+            f"argument --sample: --duration {duration!r} s in steps of {sample!r} s is {n} samples, "
+            f"at most {MAX_SAMPLES}"
+        )
+    return n
+
+
+def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) -> Payload:
+    from bikesim.reference.nonlinear import Torques
+    from bikesim.reference.simulate import InitialState, ReferenceSimulator
+
+    initial = InitialState(
+        speed=args.speed,
+        lean=math.radians(args.lean),
+        steer=math.radians(args.steer),
+        lean_rate=args.lean_rate,
+        steer_rate=args.steer_rate,
+    )
+    run = ReferenceSimulator(p).run(
+        initial,
+        n * args.sample,
+        sample=args.sample,
+        torques=Torques(steer=args.steer_torque),
+        fall_lean=math.radians(FALL_LEAN_DEG),
+    )
+    series = {"t": run.t, "lean": run.lean, "steer": run.steer, "yaw": run.yaw, "speed": run.speed,
+              "energy": run.energy}  # fmt: skip
+    payload: Payload = {key: [_float(x) for x in values] for key, values in series.items()}
+    payload["stopped"] = run.stopped
+    return payload
+
+
+def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, n: int) -> Payload:
+    from bikesim import names
+    from bikesim.sim import Simulation, UprightState  # imports mujoco: only when needed
+
+    sim = Simulation(p, mode=mode)
+    dt, sample = sim.timestep, float(args.sample)
+    steps = round(sample / dt)
+    if steps < 1 or abs(steps * dt - sample) > SAMPLE_TOL * sample:
+        raise UsageError(f"argument --sample: {sample!r} s is not a multiple of the MuJoCo timestep {dt!r} s")
+    motor = sim.model.actuator(names.STEER_MOTOR)
+    low, high = (float(x) for x in motor.ctrlrange)
+    if bool(motor.ctrllimited[0]) and not low <= args.steer_torque <= high:
+        raise UsageError(
+            f"argument --steer-torque: {args.steer_torque!r} N m is outside the MuJoCo steer motor's "
+            f"range [{low:g}, {high:g}] N m"
+        )
+    sim.set_upright(
+        UprightState(
+            speed=args.speed,
+            lean=math.radians(args.lean),
+            steer=math.radians(args.steer),
+            lean_rate=args.lean_rate,
+            steer_rate=args.steer_rate,
+        )
+    )
+    sim.data.ctrl[motor.id] = args.steer_torque
+    fall = math.radians(FALL_LEAN_DEG)
+    grid = np.linspace(0.0, n * sample, n + 1)
+    series: dict[str, list[float]] = {key: [] for key in ("t", "lean", "steer", "yaw", "speed", "energy")}
+    stopped = None
+    for k in range(n + 1):
+        if k > 0:
+            sim.step(steps)
+        lean = sim.lean()
+        for key, value in (("t", grid[k]), ("lean", lean), ("steer", sim.steer()),
+                           ("yaw", sim.yaw_roll_pitch()[0]), ("speed", sim.forward_speed()),
+                           ("energy", sim.energy())):  # fmt: skip
+            series[key].append(_float(value))
+        if abs(lean) >= fall:
+            stopped = f"lean reached {FALL_LEAN_DEG:g} deg at t = {grid[k]:.6g} s"
+            break
+    # The heading is continuous (the reference's psi is not wrapped to (-pi, pi]).
+    series["yaw"] = [_float(x) for x in np.unwrap(series["yaw"])]
+    payload: Payload = dict(series)
+    payload["stopped"] = stopped
+    return payload
+
+
+def _cmd_simulate(args: argparse.Namespace) -> str:
+    named: NamedParameters = args.params
+    mode, _ = _mujoco_options(args)
+    n = _sample_count(args.duration, args.sample)
+    if args.source == "reference":
+        payload = _simulate_reference(args, named.params, n)
+    else:
+        payload = _simulate_mujoco(args, named.params, mode, n)
+    if args.json:
+        return _dumps(payload)
+    source = (
+        "the nonlinear reference model"
+        if args.source == "reference"
+        else f"MuJoCo, {mode} mode ({'soft contacts' if mode == 'fast' else 'knife-edge constraints'})"
+    )
+    header = [
+        f"Simulation: {source}; parameters {named.spec}",
+        f"initial state: v = {args.speed!r} m/s, lean {args.lean!r} deg, steer {args.steer!r} deg, "
+        f"lean rate {args.lean_rate!r} rad/s, steer rate {args.steer_rate!r} rad/s; "
+        f"steer torque {args.steer_torque!r} N m",
+        "angles positive to the right (Meijaard et al. 2007); yaw = heading psi; "
+        "energy = kinetic + potential",
+        "",
+    ]
+    keys = ("t", "lean", "steer", "yaw", "speed", "energy")
+    columns = [[f"{x:.6f}" for x in payload["t"]]]
+    columns += [[f"{x:.9f}" for x in payload[key]] for key in keys[1:]]
+    rows = [["t [s]", "lean [rad]", "steer [rad]", "yaw [rad]", "v [m/s]", "energy [J]"]]
+    rows += [list(cells) for cells in zip(*columns, strict=True)]
+    count = len(payload["t"])
+    footer = (
+        f"stopped early: {payload['stopped']} ({count} samples)"
+        if payload["stopped"]
+        else f"ran the full {payload['t'][-1]:g} s ({count} samples)"
+    )
+    return "\n".join([*header, _render(rows, right=[True] * len(keys)), "", footer]) + "\n"
+
+
+def _value_label(x: object) -> str:
+    return "-" if x is None else f"{x:.10g}"
+
+
+def _cmd_compare(args: argparse.Namespace) -> CommandResult:
+    from bikesim.compare import regression_report  # imports mujoco: only when needed
+
+    named: NamedParameters = args.params
+    modes: tuple[str, ...] = (args.mode,) if args.mode else MODES
+    report: list[tuple[str, list[dict[str, object]]]] = []
+    for mode in modes:
+
+        def progress(message: str, mode: str = mode) -> None:
+            if not args.json:
+                print(f"{PROG} compare: {mode} mode: {message}", file=sys.stderr, flush=True)
+
+        computed = regression_report(named.params, mode, progress=progress)
+        report.append(
+            (
+                mode,
+                [{"mode": mode, **{k: _json_value(v) for k, v in row.as_dict().items()}} for row in computed],
+            )
+        )
+    all_rows = [row for _, rows in report for row in rows]
+    passed = sum(1 for row in all_rows if row["pass"])
+    ok = passed == len(all_rows)
+    failed = f"{len(all_rows) - passed} of {len(all_rows)} regression quantities exceed their tolerance"
+    if args.json:
+        return CommandResult(_dumps({"rows": all_rows, "passed": ok}), 0 if ok else 1)
+    out = [
+        f"Regression: the MuJoCo model against the nonlinear reference; parameters {named.spec}",
+        "error: absolute for lean and steer angles [rad], relative otherwise; trajectory rows: the "
+        "largest error over the run, MuJoCo and reference at its end",
+    ]
+    for mode, rows in report:
+        table = [["quantity", "MuJoCo", "reference", "error", "tolerance", "pass"]]
+        for row in rows:
+            table.append(
+                [
+                    str(row["quantity"]),
+                    _value_label(row["mujoco"]),
+                    _value_label(row["reference"]),
+                    "-" if row["error"] is None else f"{row['error']:.2e}",
+                    f"{row['tolerance']:.1e}",
+                    "yes" if row["pass"] else "FAIL",
+                ]
+            )
+        contacts = "soft contacts" if mode == "fast" else "knife-edge constraints"
+        out += [
+            "",
+            f"MuJoCo {mode} mode ({contacts})",
+            _render(table, right=[False, True, True, True, True, False]),
+        ]
+    out += ["", f"{passed} of {len(all_rows)} passed"]
+    return CommandResult("\n".join(out) + "\n", 0 if ok else 1, None if ok else failed)
+
+
 # -- entry point ------------------------------------------------------------------------------
 
 
@@ -565,17 +1064,45 @@ def _fail(message: str, status: int) -> int:
     return status
 
 
+#: Options whose value may start with a minus sign (``--lean -10,-5,..,10``, ``--lean-rate -1e-3``).
+NUMERIC_OPTIONS = frozenset(
+    ("--lean", "--steer", "--lean-rate", "--steer-rate", "--steer-torque", "--speed", "--speeds",
+     "--duration", "--sample")
+)  # fmt: skip
+
+
+def _attach_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--lean -10,5`` -> ``--lean=-10,5``: argparse takes only plain negative numbers such
+    as ``-10`` for values, and would read ``-10,5`` or ``-1e-3`` as an unknown option."""
+    out: list[str] = []
+    args = list(argv)
+    i = 0
+    while i < len(args):
+        token = args[i]
+        following = args[i + 1] if i + 1 < len(args) else ""
+        if token in NUMERIC_OPTIONS and following[:1] == "-" and following[1:2] in set("0123456789."):
+            out.append(f"{token}={following}")
+            i += 2
+        else:
+            if token == "--":
+                out += args[i:]
+                break
+            out.append(token)
+            i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``bikesim`` command line with ``argv`` (default ``sys.argv[1:]``); the exit status."""
     parser = build_parser()
     try:
-        args = parser.parse_args(None if argv is None else list(argv))
+        args = parser.parse_args(_attach_negative_values(sys.argv[1:] if argv is None else argv))
     except UsageError as exc:
         return _fail(str(exc), 2)
     except SystemExit as exc:  # --help and --version
         return exc.code if isinstance(exc.code, int) else 0
     try:
-        output = args.handler(args)
+        result = args.handler(args)
     except (UsageError, ParameterError) as exc:
         return _fail(str(exc), 2)
     except KeyboardInterrupt:
@@ -584,8 +1111,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc) or type(exc).__name__, 1)
     except Exception as exc:  # never a traceback
         return _fail(f"{type(exc).__name__}: {exc}", 1)
+    if isinstance(result, str):
+        result = CommandResult(result)
     try:
-        sys.stdout.write(output)
+        sys.stdout.write(result.output)
         sys.stdout.flush()
     except BrokenPipeError:  # e.g. `bikesim table ... | head`
         try:  # keep the interpreter's final flush from reporting it again
@@ -594,7 +1123,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         except (OSError, ValueError):
             pass
         return 1
-    return 0
+    if result.error is not None:
+        return _fail(result.error, result.status)
+    return result.status
 
 
 if __name__ == "__main__":

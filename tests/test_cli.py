@@ -15,9 +15,10 @@ import numpy as np
 import pytest
 
 from bikesim import cli
-from bikesim.cli import main, max_relative_error, parse_speeds
+from bikesim.cli import main, max_relative_error, parse_leans, parse_speeds
 from bikesim.parameters import BENCHMARK, save_parameters
 from bikesim.reference.linear import canonical_matrices, critical_speeds, eigenvalues, state_space
+from bikesim.reference.steady_turn import SteadyTurnSolver
 
 
 def run_json(capsys: pytest.CaptureFixture[str], argv: list[str]) -> Any:
@@ -293,6 +294,286 @@ def test_max_relative_error_pairs_roots() -> None:
     assert max_relative_error(ref, ref * (1 + 1e-3)) == pytest.approx(1e-3)
 
 
+# -- --lean (number lists of either sign) ------------------------------------------------------
+
+
+def test_parse_leans_allows_negative_and_progressions() -> None:
+    assert parse_leans("-30,-20,..,30") == [-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0]
+    assert parse_leans(" 5, -5 ") == [5.0, -5.0]
+    assert parse_leans("-0") == [0.0] and math.copysign(1.0, parse_leans("-0")[0]) == 1.0
+
+
+@pytest.mark.parametrize(
+    ("spec", "fragment"),
+    [
+        ("90", "|lean| < 90"),
+        ("-89.9,-90", "|lean| < 90"),
+        ("nan", "finite"),
+        ("5,x", "'x'"),
+        ("", "no leans"),
+    ],
+)
+def test_parse_leans_rejects(spec: str, fragment: str) -> None:
+    with pytest.raises(ValueError) as info:
+        parse_leans(spec)
+    assert fragment in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_parse_speeds_still_rejects_negative() -> None:
+    with pytest.raises(ValueError, match="must be >= 0"):
+        parse_speeds("1,-2")
+
+
+# -- equilibria -------------------------------------------------------------------------------
+
+TURN_KEYS = [
+    "lean_deg",
+    "steer_deg",
+    "speed",
+    "steer_torque",
+    "pitch_deg",
+    "yaw_rate",
+    "radius_rear",
+    "radius_front",
+    "radius_com",
+    "stable",
+]
+
+
+def test_equilibria_json_at_speed(capsys: pytest.CaptureFixture[str]) -> None:
+    data = run_json(capsys, ["equilibria", "--params", "benchmark", "--lean", "5,10", "--speed", "5"])
+    assert isinstance(data, list) and len(data) == 2
+    solver = SteadyTurnSolver(BENCHMARK)
+    for lean_deg, turn in zip((5.0, 10.0), data, strict=True):
+        assert list(turn) == TURN_KEYS
+        assert type(turn["stable"]) is bool
+        assert_plain_floats([turn[key] for key in TURN_KEYS[:-1]])
+        assert turn["lean_deg"] == pytest.approx(lean_deg, abs=1e-12)
+        assert turn["speed"] == 5.0
+        assert turn == solver.solve(lean=math.radians(lean_deg), speed=5.0).as_dict()
+    # 5 and 10 deg at 5 m/s are self-stable turns to the right.
+    assert all(turn["stable"] and turn["steer_deg"] > 0 and turn["yaw_rate"] > 0 for turn in data)
+
+
+def test_equilibria_json_at_steer(capsys: pytest.CaptureFixture[str]) -> None:
+    data = run_json(capsys, ["equilibria", "--params", "benchmark", "--lean", "5,10", "--steer", "3"])
+    assert [list(turn) for turn in data] == [TURN_KEYS, TURN_KEYS]
+    for lean_deg, turn in zip((5.0, 10.0), data, strict=True):
+        assert turn["steer_deg"] == pytest.approx(3.0, abs=1e-12)
+        assert turn["lean_deg"] == pytest.approx(lean_deg, abs=1e-12)
+    # More lean at the same steer needs more speed.
+    assert 0.0 < data[0]["speed"] < data[1]["speed"]
+
+
+def test_equilibria_negative_leans_mirror(capsys: pytest.CaptureFixture[str]) -> None:
+    right = run_json(capsys, ["equilibria", "--params", "benchmark", "--lean", "10", "--steer", "3"])[0]
+    # A value starting with '-' right after the option (argparse alone would call it an option).
+    left = run_json(capsys, ["equilibria", "--params", "benchmark", "--lean", "-10", "--steer", "-3"])[0]
+    left_list = run_json(capsys, ["equilibria", "--params", "benchmark", "--lean", "-10,-5", "--steer", "-3"])
+    assert left_list[0] == left
+    for key in ("lean_deg", "steer_deg", "steer_torque", "yaw_rate"):
+        assert left[key] == pytest.approx(-right[key], rel=1e-9, abs=1e-12)
+    for key in ("speed", "pitch_deg", "radius_rear", "radius_front", "radius_com"):
+        assert left[key] == pytest.approx(right[key], rel=1e-9, abs=1e-12)
+
+
+def test_equilibria_text(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["equilibria", "--params", "benchmark", "--lean", "5,10,20,30", "--speed", "5"]) == 0
+    out, err = capsys.readouterr()
+    assert err == ""
+    for fragment in ("lean [deg]", "steer [deg]", "T_delta [N m]", "R rear [m]", "stable", "benchmark"):
+        assert fragment in out
+    rows = [
+        line.split() for line in out.splitlines() if line.strip().startswith(("5.0", "10.0", "20.0", "30.0"))
+    ]
+    assert [row[0] for row in rows] == ["5.000000", "10.000000", "20.000000", "30.000000"]
+    assert [row[-1] for row in rows] == ["yes", "yes", "no", "no"]
+    turn = SteadyTurnSolver(BENCHMARK).solve(lean=math.radians(30.0), speed=5.0)
+    assert rows[3][6] == f"{turn.radius_rear:.6f}"
+
+
+def test_equilibria_no_turn_exits_1_naming_the_lean(capsys: pytest.CaptureFixture[str]) -> None:
+    status = main(["equilibria", "--params", "benchmark", "--lean", "5,60", "--speed", "5", "--json"])
+    out, err = capsys.readouterr()
+    assert status == 1
+    assert out == ""
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("bikesim: error: no steady turn found at lean 60.0 deg with speed 5.0 m/s")
+
+
+# -- simulate ---------------------------------------------------------------------------------
+
+SERIES = ["t", "lean", "steer", "yaw", "speed", "energy"]
+FIG4 = ["simulate", "--params", "benchmark", "--speed", "4.6", "--lean-rate", "0.5", "--duration", "1"]
+
+
+def test_simulate_mujoco_exact_matches_reference(capsys: pytest.CaptureFixture[str]) -> None:
+    ref = run_json(capsys, [*FIG4, "--source", "reference"])
+    sim = run_json(capsys, [*FIG4, "--source", "mujoco", "--mode", "exact"])
+    for data in (ref, sim):
+        assert list(data) == [*SERIES, "stopped"]
+        assert data["stopped"] is None
+        assert len(data["t"]) == 101
+        for key in SERIES:
+            assert len(data[key]) == 101
+            assert_plain_floats(data[key])
+    assert sim["t"] == ref["t"]
+    assert ref["t"][0] == 0.0 and ref["t"][-1] == 1.0
+    assert np.allclose(np.diff(ref["t"]), 0.01, rtol=0, atol=1e-12)
+    assert ref["lean"][0] == 0.0 and ref["speed"][0] == pytest.approx(4.6, abs=1e-12)
+    # MuJoCo's knife-edge model against the integrated reference equations, sample by sample.
+    lean_error = np.abs(np.asarray(sim["lean"]) - np.asarray(ref["lean"]))
+    assert np.max(lean_error) < 1e-6
+    assert np.max(np.abs(np.asarray(sim["steer"]) - np.asarray(ref["steer"]))) < 1e-6
+    assert np.max(np.abs(np.asarray(sim["yaw"]) - np.asarray(ref["yaw"]))) < 1e-6
+    assert np.max(np.abs(np.asarray(sim["speed"]) - np.asarray(ref["speed"]))) < 1e-6
+    # Both conserve energy, with the same zero (the floor).
+    assert np.max(np.abs(np.asarray(sim["energy"]) - np.asarray(ref["energy"]))) < 1e-6
+    assert np.ptp(ref["energy"]) < 1e-8 * ref["energy"][0]
+    # The kick leans the bicycle right first (Meijaard et al. 2007, Fig. 4).
+    assert max(ref["lean"][:20]) > 0.01
+
+
+def test_simulate_steer_torque_same_sign_in_both(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = [
+        "simulate",
+        "--params",
+        "benchmark",
+        "--speed",
+        "5",
+        "--steer-torque",
+        "-0.3",
+        "--duration",
+        "0.5",
+    ]
+    ref = run_json(capsys, [*argv, "--source", "reference"])
+    sim = run_json(capsys, [*argv, "--source", "mujoco", "--mode", "exact"])
+    assert np.max(np.abs(np.asarray(sim["steer"]) - np.asarray(ref["steer"]))) < 1e-6
+    # Steering left at speed leans the bicycle right (the countersteer).
+    assert ref["steer"][10] < 0.0 and ref["lean"][-1] > 0.0
+
+
+@pytest.mark.parametrize("source", ["reference", "mujoco"])
+def test_simulate_stops_when_fallen(source: str, capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["simulate", "--params", "benchmark", "--source", source, "--speed", "3", "--lean-rate", "0.5"]
+    data = run_json(capsys, [*argv, "--duration", "5"])
+    assert isinstance(data["stopped"], str) and "45" in data["stopped"]
+    assert data["t"][-1] < 2.0  # weave-unstable at 3 m/s: it falls within 2 s
+    assert abs(data["lean"][-1]) >= math.radians(45.0) - 1e-9
+    assert all(abs(x) < math.radians(45.0) for x in data["lean"][:-1])
+    assert len({len(data[key]) for key in SERIES}) == 1
+
+
+def test_simulate_text(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["simulate", "--params", "benchmark", "--source", "reference", "--speed", "5"]
+    assert main([*argv, "--lean-rate", "-1e-3", "--duration", "0.05"]) == 0
+    out, err = capsys.readouterr()
+    assert err == ""
+    for fragment in ("t [s]", "lean [rad]", "steer [rad]", "yaw [rad]", "energy [J]", "(6 samples)"):
+        assert fragment in out
+    assert "lean rate -0.001 rad/s" in out
+    rows = [line.split() for line in out.splitlines() if line.startswith("0.0")]
+    assert [row[0] for row in rows] == [
+        "0.000000",
+        "0.010000",
+        "0.020000",
+        "0.030000",
+        "0.040000",
+        "0.050000",
+    ]
+    assert float(rows[-1][1]) < 0.0  # kicked to the left
+
+
+def test_simulate_sample_is_a_multiple_of_the_timestep(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["simulate", "--params", "benchmark", "--source", "mujoco", "--speed", "5", "--duration", "0.01"]
+    data = run_json(capsys, [*argv, "--sample", "0.0025"])
+    assert len(data["t"]) == 5 and data["t"][-1] == pytest.approx(0.01, abs=1e-15)
+
+
+# -- compare ----------------------------------------------------------------------------------
+
+ROW_KEYS = {"mode", "quantity", "mujoco", "reference", "error", "tolerance", "pass"}
+
+
+def _fake_report(fail: bool) -> Callable[..., list[Any]]:
+    from bikesim.compare import Row
+
+    def report(
+        params: object, mode: str, progress: Callable[[str], None] | None = None, **_: object
+    ) -> list[Any]:
+        assert progress is not None
+        progress("eigenvalues")
+        return [
+            Row("eigenvalues (max relative error)", float("nan"), float("nan"), 1e-9, 1e-4),
+            Row("weave speed [m/s]", 4.3, 4.29, 2e-3 if fail and mode == "fast" else 1e-9, 1e-4),
+        ]
+
+    return report
+
+
+def test_compare_json_stub_nan_is_null_and_failure_exits_1(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import bikesim.compare
+
+    monkeypatch.setattr(bikesim.compare, "regression_report", _fake_report(fail=True))
+    status = main(["compare", "--params", "benchmark", "--json"])
+    out, err = capsys.readouterr()
+    assert status == 1
+    assert err == ""  # quiet with --json, even on failure
+    data = json.loads(out)
+    assert set(data) == {"rows", "passed"} and data["passed"] is False
+    assert [row["mode"] for row in data["rows"]] == ["fast", "fast", "exact", "exact"]
+    assert all(set(row) == ROW_KEYS for row in data["rows"])
+    assert data["rows"][0]["mujoco"] is None and data["rows"][0]["reference"] is None
+    assert [row["pass"] for row in data["rows"]] == [True, False, True, True]
+    monkeypatch.setattr(bikesim.compare, "regression_report", _fake_report(fail=False))
+    data = run_json(capsys, ["compare", "--params", "benchmark", "--mode", "exact"])
+    assert data["passed"] is True and [row["mode"] for row in data["rows"]] == ["exact", "exact"]
+
+
+def test_compare_text_stub(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    import bikesim.compare
+
+    monkeypatch.setattr(bikesim.compare, "regression_report", _fake_report(fail=True))
+    status = main(["compare", "--params", "benchmark"])
+    out, err = capsys.readouterr()
+    assert status == 1
+    for fragment in ("quantity", "MuJoCo", "reference", "error", "tolerance", "pass", "FAIL"):
+        assert fragment in out
+    assert out.splitlines()[-1] == "3 of 4 passed"
+    lines = err.splitlines()
+    assert lines[:2] == [
+        "bikesim compare: fast mode: eigenvalues",
+        "bikesim compare: exact mode: eigenvalues",
+    ]
+    assert lines[2:] == ["bikesim: error: 1 of 4 regression quantities exceed their tolerance"]
+    monkeypatch.setattr(bikesim.compare, "regression_report", _fake_report(fail=False))
+    assert main(["compare", "--params", "benchmark", "--mode", "fast"]) == 0
+    out, err = capsys.readouterr()
+    assert out.splitlines()[-1] == "2 of 2 passed"
+    assert err.splitlines() == ["bikesim compare: fast mode: eigenvalues"]
+
+
+@pytest.mark.slow
+def test_compare_exact_json(capsys: pytest.CaptureFixture[str]) -> None:
+    # The full exact-mode regression (~10 s): eigenvalues, critical speeds, four runs, four turns.
+    data = run_json(capsys, ["compare", "--params", "benchmark", "--mode", "exact"])
+    assert set(data) == {"rows", "passed"}
+    assert data["passed"] is True
+    rows = data["rows"]
+    assert len(rows) == 27
+    for row in rows:
+        assert set(row) == ROW_KEYS
+        assert row["mode"] == "exact" and isinstance(row["quantity"], str) and row["pass"] is True
+        assert type(row["error"]) is float and type(row["tolerance"]) is float
+        assert row["error"] <= row["tolerance"]
+    assert rows[0]["mujoco"] is None and rows[0]["reference"] is None  # the eigenvalue row
+    assert all(type(row["mujoco"]) is float for row in rows[1:])
+
+
 # -- help and errors --------------------------------------------------------------------------
 
 
@@ -369,6 +650,117 @@ BAD_INPUT: list[tuple[list[str], str]] = [
     (["table", "--params", "benchmark", "--speeds", "1,-2"], "--speeds"),
     (["table", "--params", "benchmark", "--source", "reference"], "--source"),
     (["nosuchcommand"], "nosuchcommand"),
+    (["equilibria", "--params", "benchmark", "--lean", "5", "--speed", "5", "--steer", "3"], "--steer"),
+    (["equilibria", "--params", "benchmark", "--lean", "5"], "--speed --steer"),
+    (["equilibria", "--params", "benchmark", "--lean", "90", "--speed", "5"], "--lean"),
+    (["equilibria", "--params", "benchmark", "--lean", "5,inf", "--speed", "5"], "--lean"),
+    (["equilibria", "--params", "benchmark", "--lean", "5", "--speed", "-1"], "--speed"),
+    (["equilibria", "--params", "benchmark", "--lean", "5", "--steer", "95"], "--steer"),
+    (["equilibria", "--params", "benchmark", "--speed", "5"], "--lean"),
+    (
+        [
+            "simulate",
+            "--params",
+            "benchmark",
+            "--source",
+            "mujoco",
+            "--speed",
+            "5",
+            "--duration",
+            "1",
+            "--sample",
+            "0.0003",
+        ],
+        "--sample",
+    ),
+    (
+        ["simulate", "--params", "benchmark", "--source", "reference", "--speed", "5", "--duration", "-1"],
+        "--duration",
+    ),
+    (
+        ["simulate", "--params", "benchmark", "--source", "reference", "--speed", "5", "--duration", "0"],
+        "--duration",
+    ),
+    (
+        [
+            "simulate",
+            "--params",
+            "benchmark",
+            "--source",
+            "reference",
+            "--speed",
+            "5",
+            "--duration",
+            "1",
+            "--sample",
+            "0",
+        ],
+        "--sample",
+    ),
+    (
+        ["simulate", "--params", "benchmark", "--source", "reference", "--speed", "5", "--duration", "0.001"],
+        "--sample",
+    ),
+    (
+        ["simulate", "--params", "benchmark", "--source", "reference", "--speed", "-1", "--duration", "1"],
+        "--speed",
+    ),
+    (
+        ["simulate", "--params", "benchmark", "--source", "reference", "--speed", "nan", "--duration", "1"],
+        "--speed",
+    ),
+    (
+        [
+            "simulate",
+            "--params",
+            "benchmark",
+            "--source",
+            "reference",
+            "--mode",
+            "exact",
+            "--speed",
+            "5",
+            "--duration",
+            "1",
+        ],
+        "--mode",
+    ),
+    (
+        [
+            "simulate",
+            "--params",
+            "benchmark",
+            "--source",
+            "reference",
+            "--speed",
+            "5",
+            "--duration",
+            "1",
+            "--lean",
+            "50",
+        ],
+        "--lean",
+    ),
+    (
+        [
+            "simulate",
+            "--params",
+            "benchmark",
+            "--source",
+            "mujoco",
+            "--speed",
+            "5",
+            "--duration",
+            "1",
+            "--steer-torque",
+            "25",
+        ],
+        "--steer-torque",
+    ),
+    (["simulate", "--params", "benchmark", "--speed", "5", "--duration", "1"], "--source"),
+    (["simulate", "--params", "benchmark", "--source", "reference", "--duration", "1"], "--speed"),
+    (["compare", "--params", "benchmark", "--mode", "slow"], "--mode"),
+    (["compare", "--params", "benchmark", "--source", "mujoco"], "--source"),
     ([], "COMMAND"),
 ]
 
