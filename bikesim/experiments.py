@@ -1,7 +1,8 @@
-"""Standard uncontrolled runs used to measure rolling quality (slip, energy)."""
+"""Standard measurements: uncontrolled kick runs (slip, energy) and speed benchmarks."""
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -10,6 +11,9 @@ import numpy as np
 
 from bikesim.model import ModelOptions
 from bikesim.parameters import BENCHMARK, WhippleParameters
+from bikesim.reference.nonlinear import Torques
+from bikesim.reference.simulate import InitialState, ReferenceSimulator
+from bikesim.reference.steady_turn import SteadyTurnSolver
 from bikesim.sim import Simulation, UprightState
 
 
@@ -70,3 +74,25 @@ def step_rate(
         mujoco.mj_step(sim.model, sim.data, steps)
         best = min(best, time.perf_counter() - start)
     return steps / best
+
+
+def reference_rhs_rate(
+    params: WhippleParameters = BENCHMARK, evaluations: int = 2000, repeats: int = 5
+) -> float:
+    """Right-hand-side evaluations per second of the nonlinear reference [1/s] (best of ``repeats``)."""
+    sim = ReferenceSimulator(params)
+    x = sim.initial(InitialState(speed=5.0, lean=0.1, steer=0.05, lean_rate=0.5))
+    f = sim.rhs(Torques())
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(evaluations):
+            f(0.0, x)
+        best = min(best, time.perf_counter() - start)
+    return evaluations / best
+
+
+def steady_turn_solve_times(params: WhippleParameters = BENCHMARK, speed: float = 5.0) -> list[float]:
+    """Wall-clock seconds of steady-turn solves at leans 5–30° (three rounds)."""
+    solver = SteadyTurnSolver(params)
+    return [solver.solve(lean=math.radians(d), speed=speed).solve_time for d in (5, 10, 15, 20, 25, 30) * 3]

@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 from bikesim.compare import regression_report
+from bikesim.experiments import reference_rhs_rate, steady_turn_solve_times
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import canonical_matrices, critical_speeds, published
 from bikesim.reference.benchmarks import basu_mandal_accelerations, linearized_matrices
-from bikesim.reference.nonlinear import Torques
 from bikesim.reference.simulate import InitialState, ReferenceSimulator
 from bikesim.reference.steady_turn import SteadyTurnSolver
 
@@ -73,19 +73,9 @@ def reference_validation() -> dict[str, Any]:
 
 
 def performance() -> dict[str, float]:
-    sim = ReferenceSimulator(BENCHMARK)
-    x = sim.initial(InitialState(speed=5.0, lean=0.1, steer=0.05, lean_rate=0.5))
-    f = sim.rhs(Torques())
-    best = float("inf")
-    for _ in range(5):
-        start = time.perf_counter()
-        for _ in range(2000):
-            f(0.0, x)
-        best = min(best, time.perf_counter() - start)
-    solver = SteadyTurnSolver(BENCHMARK)
-    times = [solver.solve(lean=math.radians(d), speed=5.0).solve_time for d in (5, 10, 15, 20, 25, 30) * 3]
+    times = steady_turn_solve_times(BENCHMARK)
     return {
-        "rhs_per_s": 2000 / best,
+        "rhs_per_s": reference_rhs_rate(BENCHMARK),
         "steady_turn_solve_ms_median": 1e3 * float(np.median(times)),
         "steady_turn_solve_ms_max": 1e3 * float(np.max(times)),
     }

@@ -20,7 +20,7 @@ import numpy as np
 
 from bikesim.analysis import max_eigenvalue_error, relative_difference
 from bikesim.compare import TRAJECTORY_CASES, compare_trajectory, compare_turn, reference_trajectory
-from bikesim.experiments import kick_run, step_rate
+from bikesim.experiments import kick_run, reference_rhs_rate, steady_turn_solve_times, step_rate
 from bikesim.identify import identified_critical_speeds, identified_eigenvalues
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import canonical_matrices, critical_speeds, eigenvalues, published
@@ -239,6 +239,21 @@ def build() -> list[dict[str, Any]]:
             )
         )
     rows += nonlinear_rows()
+    rate = reference_rhs_rate(BENCHMARK)
+    rows.append(
+        {
+            "quantity": "nonlinear reference right-hand side evaluations, one core [1/s]",
+            "published": "—",
+            "bikesim": rate,
+            "tolerance": 5000.0,
+            "pass": bool(rate >= 5000.0),
+            "source": "issue #3 floor (≥)",
+        }
+    )
+    solve_ms = 1e3 * float(np.median(steady_turn_solve_times(BENCHMARK)))
+    rows.append(
+        row("one steady-turn solve, median over leans 5–30° [ms]", "—", solve_ms, 50.0, "issue #3 floor")
+    )
     for mode, floor in (("fast", 100_000.0), ("exact", 10_000.0)):
         rate = step_rate(mode=mode)
         rows.append(
@@ -257,13 +272,14 @@ def build() -> list[dict[str, Any]]:
 def markdown(rows: list[dict[str, Any]]) -> str:
     lines = ["| quantity | published | bikesim | tolerance | pass | source |", "|---|---|---|---|---|---|"]
     for r in rows:
-        value = f"{r['bikesim']:.0f}" if "steps/s" in r["quantity"] else f"{r['bikesim']:.2e}"
-        tol = r["tolerance"]
-        tol_text = (
-            "reported"
-            if np.isnan(tol)
-            else (f"≥ {tol:.0f}" if "steps/s" in r["quantity"] else f"≤ {tol:.0e}")
+        rate = "steps/s" in r["quantity"] or "[1/s]" in r["quantity"]
+        value = (
+            f"{r['bikesim']:.0f}"
+            if rate
+            else (f"{r['bikesim']:.1f}" if "[ms]" in r["quantity"] else f"{r['bikesim']:.2e}")
         )
+        tol = r["tolerance"]
+        tol_text = "reported" if np.isnan(tol) else (f"≥ {tol:.0f}" if rate else f"≤ {tol:.0e}")
         verdict = "—" if np.isnan(tol) else ("yes" if r["pass"] else "**no**")
         lines.append(
             f"| {r['quantity']} | {r['published']} | {value} | {tol_text} | {verdict} | {r['source']} |"
