@@ -9,4 +9,16 @@ from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters, loa
 
 __version__ = "0.1.0"
 
+
+def _register_envs() -> None:
+    import gymnasium
+
+    if "bikesim/Bicycle-v0" not in gymnasium.registry:
+        gymnasium.register(
+            id="bikesim/Bicycle-v0", entry_point="bikesim.env:BicycleEnv", max_episode_steps=1000
+        )
+
+
+_register_envs()
+
 __all__ = ["BENCHMARK", "ParameterError", "WhippleParameters", "__version__", "load_parameters"]

@@ -41,6 +41,11 @@ def point_to_mujoco(x: float, y: float, z: float) -> FloatArray:
     return T_MEIJAARD_TO_MUJOCO @ np.array([x, y, z], dtype=float)
 
 
+def point_from_mujoco(x: float, y: float, z: float) -> FloatArray:
+    """A point or vector given in the MuJoCo frame, in the Meijaard frame (T is an involution)."""
+    return point_to_mujoco(x, y, z)
+
+
 def inertia_to_mujoco(ixx: float, iyy: float, izz: float, ixz: float) -> FloatArray:
     """An x–z symmetric inertia tensor (Meijaard axes) as MJCF ``fullinertia``.
 

@@ -34,6 +34,7 @@ from bikesim.conventions import (
     WHEEL_ANGLE_SIGN,
     body_rate_from_yaw_roll_pitch_rates,
     mujoco_free_joint_state,
+    point_from_mujoco,
     quat_from_yaw_roll_pitch,
     yaw_roll_pitch_from_matrix,
     yaw_roll_pitch_rates,
@@ -132,6 +133,7 @@ class Simulation:
         self._front_q = m.jnt_qposadr[m.joint(names.FRONT_WHEEL_JOINT).id]
         self._front_v = m.jnt_dofadr[m.joint(names.FRONT_WHEEL_JOINT).id]
         self._rear_frame = m.body(names.REAR_FRAME).id
+        self._rear_wheel_body = m.body(names.REAR_WHEEL).id
         self._tyre_geoms = {
             m.geom(g).id: int(m.geom(g).bodyid[0]) for g in (names.REAR_TYRE, names.FRONT_TYRE)
         }
@@ -186,7 +188,8 @@ class Simulation:
 
     def _check(self) -> None:
         d = self.data
-        warned = [mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number > 0]
+        counts = d.warning.number
+        warned = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)] if counts.any() else []
         if warned or not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
             raise SimulationDiverged(
                 f"simulation diverged at t = {d.time:.6g} s"
@@ -306,6 +309,12 @@ class Simulation:
     def steer_rate(self) -> float:
         return float(self.data.qvel[self._steer_v])
 
+    def ground_position(self) -> tuple[float, float]:
+        """(x, y) of the rear wheel centre in the Meijaard ground frame (y right) [m]."""
+        fq = self._free_qpos
+        x, y, _ = point_from_mujoco(*self.data.qpos[fq : fq + 3])
+        return float(x), float(y)
+
     def forward_speed(self) -> float:
         """Rear wheel spin rate × r_R [m/s] (Meijaard's v = −θ̇_R r_R)."""
         return float(self.data.qvel[self._rear_v]) * self.params.rR
@@ -338,7 +347,9 @@ class Simulation:
                     body = self._tyre_geoms[geom]
                     mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, body, vel, 0)
                     # vel = [angular, linear] at the body origin, world frame.
-                    v = vel[3:] + np.cross(vel[:3], con.pos - d.xpos[body])
-                    k = 0 if body == m.body(names.REAR_WHEEL).id else 1
-                    out[k] = math.hypot(v[0], v[1])
+                    w0, w1, w2 = vel[:3].tolist()
+                    r0, r1, r2 = (con.pos - d.xpos[body]).tolist()
+                    v0 = vel[3] + w1 * r2 - w2 * r1
+                    v1 = vel[4] + w2 * r0 - w0 * r2
+                    out[0 if body == self._rear_wheel_body else 1] = math.hypot(v0, v1)
         return out
