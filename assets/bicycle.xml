@@ -7,7 +7,7 @@
       <geom group="2" rgba="0.25 0.3 0.35 1" />
     </default>
     <default class="tyre">
-      <geom type="ellipsoid" group="3" rgba="0.1 0.1 0.1 1" />
+      <geom type="ellipsoid" group="1" rgba="0.1 0.1 0.1 1" />
     </default>
   </default>
   <worldbody>

@@ -277,24 +277,28 @@ class BicycleEnv(gym.Env[FloatArray, FloatArray]):
         return obs, float(sum(terms.values())), bool(fallen), False, info
 
     def render(self) -> Any:
+        """``rgb_array``: an (height, width, 3) uint8 image from the tracking camera
+        (headless with ``MUJOCO_GL=egl`` or ``osmesa``); ``human``: MuJoCo's passive
+        viewer window, synced at each step (needs a display)."""
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        if self._renderer is None:
-            from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
-
-            m = self.sim.model
-            m.vis.global_.offwidth = max(m.vis.global_.offwidth, self._render_size[0])
-            m.vis.global_.offheight = max(m.vis.global_.offheight, self._render_size[1])
-            self._renderer = MujocoRenderer(
-                m,
-                self.sim.data,
-                width=self._render_size[0],
-                height=self._render_size[1],
-                camera_name=self._camera,
-            )
+        m, d = self.sim.model, self.sim.data
         self.sim.forward()
-        return self._renderer.render(self.render_mode)
+        if self.render_mode == "human":
+            if self._renderer is None:
+                from mujoco import viewer
+
+                self._renderer = viewer.launch_passive(m, d)
+            self._renderer.sync()
+            return None
+        if self._renderer is None:
+            width, height = self._render_size
+            m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
+            m.vis.global_.offheight = max(m.vis.global_.offheight, height)
+            self._renderer = mujoco.Renderer(m, height=height, width=width)
+        self._renderer.update_scene(d, camera=self._camera)
+        return self._renderer.render()
 
     def close(self) -> None:
         if self._renderer is not None:

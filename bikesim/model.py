@@ -177,7 +177,7 @@ def _add_defaults(spec: mujoco.MjSpec) -> None:
     visual.geom.rgba = [0.25, 0.3, 0.35, 1.0]
     tyre = spec.add_default("tyre", main)
     tyre.geom.type = mujoco.mjtGeom.mjGEOM_ELLIPSOID
-    tyre.geom.group = 3
+    tyre.geom.group = 1
     tyre.geom.rgba = [0.1, 0.1, 0.1, 1.0]
     tyre.geom.condim = 3
 
