@@ -308,13 +308,9 @@ class BicycleEnv(gym.Env[FloatArray, FloatArray]):
     # -- pickling (subprocess vector envs) -----------------------------------------------
 
     def __getstate__(self) -> dict[str, Any]:
-        d = self.sim.data
         return {
             "kwargs": self._init_kwargs,
-            "qpos": d.qpos.copy(),
-            "qvel": d.qvel.copy(),
-            "ctrl": d.ctrl.copy(),
-            "time": d.time,
+            "sim": self.sim.get_state(),
             "np_random": self._np_random,
             "task": self.task.state(),
             "last_obs": self._last_obs,
@@ -322,9 +318,7 @@ class BicycleEnv(gym.Env[FloatArray, FloatArray]):
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__init__(**state["kwargs"])  # type: ignore[misc]
-        d = self.sim.data
-        d.qpos[:], d.qvel[:], d.ctrl[:], d.time = state["qpos"], state["qvel"], state["ctrl"], state["time"]
-        self.sim.forward()
+        self.sim.set_state(state["sim"])
         self._np_random = state["np_random"]
         self.task.set_state(state["task"])
         self._last_obs = state["last_obs"]

@@ -196,6 +196,21 @@ class Simulation:
                 + (f" (MuJoCo warnings: {', '.join(warned)})" if warned else " (non-finite state)")
             )
 
+    def get_state(self) -> FloatArray:
+        """The complete integration state (``mjSTATE_INTEGRATION``: time, qpos, qvel, act,
+        warm start, controls, applied forces) — restoring it continues bit for bit."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        state = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.data, state, spec)
+        return state
+
+    def set_state(self, state: FloatArray) -> None:
+        """Restore a state from :meth:`get_state`."""
+        mujoco.mj_setState(
+            self.model, self.data, np.asarray(state, dtype=float), mujoco.mjtState.mjSTATE_INTEGRATION
+        )
+        self.forward()
+
     # -- initial conditions ---------------------------------------------------------
 
     def set_upright(self, state: UprightState) -> None:

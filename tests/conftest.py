@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
+import os
+
+# Headless offscreen rendering for the rgb_array tests (before mujoco is imported).
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import pytest
 
