@@ -45,6 +45,15 @@ Usage examples::
     bikesim compare --params benchmark
     bikesim compare --params benchmark --mode exact --json
 
+    # episodes of the gymnasium environment under a policy (zero, random, lqr or an .npz
+    # file of open-loop actions), recorded to an .npz with a JSON sidecar (bikesim.rollout
+    # documents the format); episode i is seeded with --seed + i; progress bar on stderr
+    # (not with --json); --params is optional here (default benchmark)
+    bikesim rollout --policy zero --episodes 8 --steps 500 --seed 0 --out runs/zero.npz
+    bikesim rollout --policy random --episodes 4 --steps 1000 --mode exact --out random.npz
+    bikesim rollout --policy lqr --task heading --target-speed 4 --steps 1000 --out lqr.npz \
+        --video lqr.mp4
+
 ``python -m bikesim`` is the same program.
 
 Speeds (``--speeds SPEC``) are a comma-separated list of numbers (``0,0.5,1``) or
@@ -61,8 +70,9 @@ Exit status: 0 on success; 2 for bad input (an unknown preset, an unreadable or
 invalid parameter file, a bad option value, an unknown or missing option), with
 one line ``bikesim: error: <message>`` on stderr; 1, also with one line on
 stderr, when the computation itself fails (e.g. the exact mode's C callback
-cannot be built, an identification finds no equilibrium, or ``equilibria`` finds no
-steady turn at a lean; the line names the lean).  ``compare`` exits with 1 when a quantity
+cannot be built, an identification finds no equilibrium, ``equilibria`` finds no
+steady turn at a lean (the line names the lean), or ``rollout --video`` lacks imageio or
+a GL context).  ``compare`` exits with 1 when a quantity
 exceeds its tolerance, after printing the whole report (with a one-line complaint on stderr
 unless ``--json``: the JSON's ``"passed"`` is false).
 """
@@ -77,6 +87,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
@@ -118,6 +129,8 @@ MAX_SPEEDS = 100_000
 PROGRESSION_TOL = 1e-9
 SOURCES = ("reference", "mujoco")
 MODES = ("fast", "exact")
+#: The tasks of ``bikesim rollout --task`` (:data:`bikesim.tasks.TASKS`).
+TASK_NAMES = ("balance", "heading", "path")
 METHODS = ("continuous", "step")
 METHOD_LABELS = {"continuous": "linearized vector field", "step": "linearized step map"}
 #: Decimals of eigenvalues and critical speeds in the text tables.
@@ -135,6 +148,8 @@ DEFAULT_SAMPLE = 0.01
 MAX_SAMPLES = 1_000_000
 #: A duration may exceed a whole number of samples by this fraction of a sample (round-off).
 SAMPLE_TOL = 1e-9
+#: The most control steps (episodes x steps) one ``bikesim rollout`` may record.
+MAX_ROLLOUT_STEPS = 10_000_000
 
 ComplexArray = NDArray[np.complex128]
 FloatArray = NDArray[np.float64]
@@ -346,6 +361,21 @@ _steer_arg = _number_arg(_angle_rule("steer", MAX_ANGLE_DEG))
 _initial_lean_arg = _number_arg(_angle_rule("lean", FALL_LEAN_DEG, " (the fall limit)"))
 
 
+def _int_arg(minimum: int) -> Callable[[str], int]:
+    """An option value: an integer >= ``minimum``."""
+
+    def convert(text: str) -> int:
+        try:
+            value = int(text.strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text.strip()!r} is not an integer") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{text.strip()!r} must be an integer >= {minimum}")
+        return value
+
+    return convert
+
+
 # -- the parser -------------------------------------------------------------------------------
 
 
@@ -361,14 +391,18 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    def add_command(name: str, help_text: str, handler: Handler) -> argparse.ArgumentParser:
+    def add_command(
+        name: str, help_text: str, handler: Handler, default_params: str | None = None
+    ) -> argparse.ArgumentParser:
         sub = commands.add_parser(name, help=help_text, description=help_text, allow_abbrev=False)
         sub.add_argument(
             "--params",
-            required=True,
+            required=default_params is None,
+            default=default_params,
             type=_params_arg,
             metavar="P",
-            help="a preset (benchmark) or a .toml/.json file with the 26 Meijaard et al. (2007) symbols",
+            help="a preset (benchmark) or a .toml/.json file with the 26 Meijaard et al. (2007) symbols"
+            + ("" if default_params is None else f"; default {default_params}"),
         )
         sub.add_argument("--json", action="store_true", help="print JSON instead of a table")
         sub.set_defaults(handler=handler)
@@ -523,6 +557,69 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="MuJoCo contact mode: fast (soft contacts) or exact (knife-edge constraints); "
         "default both, one after the other",
+    )
+
+    rollout = add_command(
+        "rollout",
+        "Episodes of the gymnasium environment under a policy, recorded to an .npz file with a JSON "
+        "sidecar (the format: python -m pydoc bikesim.rollout); open-loop policies run batched on "
+        "mujoco.rollout.",
+        _cmd_rollout,
+        default_params="benchmark",
+    )
+    rollout.add_argument(
+        "--env", default="bikesim/Bicycle-v0", metavar="ID", help="gymnasium id; default bikesim/Bicycle-v0"
+    )
+    rollout.add_argument(
+        "--policy",
+        default="zero",
+        metavar="POLICY",
+        help="zero, random (the action space sampled, seeded per episode), lqr (bikesim.control."
+        "BicyclePolicy) or an .npz file whose 'actions' array, shape (T, 2) in N m, is applied "
+        "open-loop to every episode; default zero",
+    )
+    rollout.add_argument(
+        "--episodes", type=_int_arg(1), default=1, metavar="N", help="number of episodes; default 1"
+    )
+    rollout.add_argument(
+        "--steps",
+        type=_int_arg(1),
+        default=1000,
+        metavar="T",
+        help="most control steps per episode; default 1000",
+    )
+    rollout.add_argument(
+        "--seed",
+        type=_int_arg(0),
+        default=0,
+        metavar="S",
+        help="episode i is reset with seed S + i; default 0",
+    )
+    rollout.add_argument(
+        "--out", required=True, metavar="PATH", help="the .npz file (and PATH.json beside it)"
+    )
+    rollout.add_argument(
+        "--video",
+        default=None,
+        metavar="PATH",
+        help="also render episode 0 to this .mp4 (needs bikesim[video] and a GL context: MUJOCO_GL=egl "
+        "or osmesa when headless)",
+    )
+    rollout.add_argument("--task", choices=TASK_NAMES, default=None, help="the env's task; default balance")
+    rollout.add_argument(
+        "--mode",
+        choices=MODES,
+        default=None,
+        help="contact mode: fast (default) or exact (knife-edge constraints)",
+    )
+    rollout.add_argument(
+        "--target-speed", type=_speed_arg, default=None, metavar="V", help="target speed [m/s]; default 5"
+    )
+    rollout.add_argument(
+        "--no-batch",
+        action="store_true",
+        help="step every episode with env.step (by default zero, random and file policies run on "
+        "mujoco.rollout, with identical results)",
     )
     return parser
 
@@ -1050,6 +1147,55 @@ def _cmd_compare(args: argparse.Namespace) -> CommandResult:
     return CommandResult("\n".join(out) + "\n", 0 if ok else 1, None if ok else failed)
 
 
+def _cmd_rollout(args: argparse.Namespace) -> str:
+    from bikesim.rollout import RolloutInputError, write_rollouts  # imports mujoco when run
+
+    named: NamedParameters = args.params
+    if args.episodes * args.steps > MAX_ROLLOUT_STEPS:
+        raise UsageError(
+            f"argument --steps: --episodes {args.episodes} x --steps {args.steps} is more than "
+            f"{MAX_ROLLOUT_STEPS} control steps"
+        )
+    env_kwargs: dict[str, Any] = {"params": named.spec}
+    for key in ("mode", "task", "target_speed"):
+        if getattr(args, key) is not None:
+            env_kwargs[key] = getattr(args, key)
+    try:
+        result = write_rollouts(
+            args.out,
+            args.env,
+            env_kwargs,
+            args.policy,
+            args.episodes,
+            args.steps,
+            args.seed,
+            batch=not args.no_batch,
+            video=args.video,
+            progress=not args.json,
+        )
+    except RolloutInputError as exc:
+        option = None if exc.option is None else "--" + exc.option.replace("_", "-")
+        raise UsageError(exc.detail if option is None else f"argument {option}: {exc.detail}") from None
+    summary = result.summary()
+    out = Path(args.out)
+    files = [str(out), str(out.with_suffix(".json"))] + ([] if args.video is None else [str(args.video)])
+    if args.json:
+        return _dumps({**summary, "files": files})
+    env = result.metadata["env"]
+    lines = [
+        f"Rollouts of {result.metadata['env_id']} ({env['mode']} mode, {env['task']} task, target speed "
+        f"{env['target_speed']:g} m/s); policy {args.policy}; seed {args.seed} + episode; "
+        f"parameters {named.spec}",
+        f"{summary['episodes']} episodes of at most {summary['steps']} steps of {env['dt']:g} s: mean "
+        f"length {summary['mean_length']:g} steps, mean return {summary['mean_return']:.6g}, "
+        f"{summary['terminated']} terminated, {summary['truncated']} truncated",
+        f"batched on mujoco.rollout: {summary['batched_episodes']} episodes; stepped with env.step: "
+        f"{summary['stepped_episodes']}; {summary['wall_time_s']:.3g} s",
+        "wrote " + ", ".join(files),
+    ]
+    return "\n".join(lines) + "\n"
+
+
 # -- entry point ------------------------------------------------------------------------------
 
 
@@ -1067,7 +1213,7 @@ def _fail(message: str, status: int) -> int:
 #: Options whose value may start with a minus sign (``--lean -10,-5,..,10``, ``--lean-rate -1e-3``).
 NUMERIC_OPTIONS = frozenset(
     ("--lean", "--steer", "--lean-rate", "--steer-rate", "--steer-torque", "--speed", "--speeds",
-     "--duration", "--sample")
+     "--duration", "--sample", "--episodes", "--steps", "--seed", "--target-speed")
 )  # fmt: skip
 
 

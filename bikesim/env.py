@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import mujoco
@@ -35,7 +35,7 @@ OBSERVATION = (
 )
 
 
-class BicycleEnv(gym.Env[FloatArray, FloatArray]):
+class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     """The benchmark bicycle of Meijaard et al. (2007) in MuJoCo, driven by pedal and steer torques.
 
     ## Description
@@ -128,7 +128,7 @@ class BicycleEnv(gym.Env[FloatArray, FloatArray]):
     * v0: initial version (pedal and steer torques; balance, heading and path tasks).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
 
     def __init__(
         self,
@@ -196,9 +196,10 @@ class BicycleEnv(gym.Env[FloatArray, FloatArray]):
         self.reset_noise_scale = float(reset_noise_scale)
         self.fall_lean = float(fall_lean)
         low, high = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
-        self.action_space = spaces.Box(
+        self._action_box = spaces.Box(
             low=low.astype(np.float32), high=high.astype(np.float32), dtype=np.float32
         )
+        self.action_space = self._action_box
         obs_low = np.array([o[2] for o in OBSERVATION])
         obs_high = np.array([o[3] for o in OBSERVATION])
         self.observation_space = spaces.Box(low=obs_low, high=obs_high, dtype=np.float64)
@@ -236,11 +237,12 @@ class BicycleEnv(gym.Env[FloatArray, FloatArray]):
 
     def step(self, action: Any) -> tuple[FloatArray, float, bool, bool, dict]:
         a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != (self.action_space.shape[0],):
-            raise ValueError(f"action: expected shape {self.action_space.shape}, got {np.shape(action)}")
+        box = self._action_box
+        if a.shape != box.shape:
+            raise ValueError(f"action: expected shape {box.shape}, got {np.shape(action)}")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action: must be finite, got {a.tolist()}")
-        low, high = self.action_space.low, self.action_space.high
+        low, high = box.low, box.high
         a = np.clip(a, low, high)
         self.sim.data.ctrl[:] = a
         diverged = False
