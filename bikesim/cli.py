@@ -981,9 +981,10 @@ def _sample_count(duration: float, sample: float) -> int:
 
 def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) -> Payload:
     from bikesim.reference.nonlinear import Torques
-    from bikesim.reference.simulate import InitialState, ReferenceSimulator
+    from bikesim.reference.simulate import ReferenceSimulator
+    from bikesim.states import UprightState
 
-    initial = InitialState(
+    initial = UprightState(
         speed=args.speed,
         lean=math.radians(args.lean),
         steer=math.radians(args.steer),

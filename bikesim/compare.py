@@ -24,9 +24,10 @@ from bikesim.identify import identified_critical_speeds, identified_eigenvalues
 from bikesim.model import ModelOptions
 from bikesim.parameters import WhippleParameters
 from bikesim.reference import critical_speeds, eigenvalues
-from bikesim.reference.simulate import InitialState, ReferenceSimulator, Trajectory
+from bikesim.reference.simulate import ReferenceSimulator, Trajectory
 from bikesim.reference.steady_turn import SteadyTurn, SteadyTurnSolver
-from bikesim.sim import Simulation, UprightState
+from bikesim.sim import Simulation
+from bikesim.states import UprightState
 
 FloatArray = NDArray[np.float64]
 
@@ -58,7 +59,7 @@ class TrajectoryCase:
 
     name: str
     description: str
-    initial: InitialState
+    initial: UprightState
     duration: float
 
 
@@ -67,17 +68,17 @@ TRAJECTORY_CASES = (
     TrajectoryCase(
         "fig4",
         "4.6 m/s, 0.5 rad/s lean-rate kick (Meijaard 2007 Fig. 4)",
-        InitialState(speed=4.6, lean_rate=0.5),
+        UprightState(speed=4.6, lean_rate=0.5),
         5.0,
     ),
     TrajectoryCase(
-        "fall3", "3 m/s, 0.5 rad/s kick: weave-unstable, falls", InitialState(speed=3.0, lean_rate=0.5), 5.0
+        "fall3", "3 m/s, 0.5 rad/s kick: weave-unstable, falls", UprightState(speed=3.0, lean_rate=0.5), 5.0
     ),
     TrajectoryCase(
-        "capsize7", "7 m/s, 0.5 rad/s kick: slow capsize", InitialState(speed=7.0, lean_rate=0.5), 5.0
+        "capsize7", "7 m/s, 0.5 rad/s kick: slow capsize", UprightState(speed=7.0, lean_rate=0.5), 5.0
     ),
     TrajectoryCase(
-        "lean30", "5 m/s released at 30° lean", InitialState(speed=5.0, lean=math.radians(30.0)), 5.0
+        "lean30", "5 m/s released at 30° lean", UprightState(speed=5.0, lean=math.radians(30.0)), 5.0
     ),
 )
 
@@ -120,12 +121,7 @@ def compare_trajectory(
     """
     ref = reference if reference is not None else reference_trajectory(params, case, sample)
     sim = Simulation(params, mode=mode, options=options)
-    s = case.initial
-    sim.set_upright(
-        UprightState(
-            speed=s.speed, lean=s.lean, steer=s.steer, lean_rate=s.lean_rate, steer_rate=s.steer_rate
-        )
-    )
+    sim.set_upright(case.initial)
     steps = round(sample / sim.timestep)
     if abs(steps * sim.timestep - sample) > 1e-12:
         raise ValueError(f"sample: {sample} s is not a multiple of the timestep {sim.timestep} s")

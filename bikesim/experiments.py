@@ -12,9 +12,10 @@ import numpy as np
 from bikesim.model import ModelOptions
 from bikesim.parameters import BENCHMARK, WhippleParameters
 from bikesim.reference.nonlinear import Torques
-from bikesim.reference.simulate import InitialState, ReferenceSimulator
+from bikesim.reference.simulate import ReferenceSimulator
 from bikesim.reference.steady_turn import SteadyTurnSolver
-from bikesim.sim import Simulation, UprightState
+from bikesim.sim import Simulation
+from bikesim.states import UprightState
 
 
 @dataclass(frozen=True)
@@ -81,7 +82,7 @@ def reference_rhs_rate(
 ) -> float:
     """Right-hand-side evaluations per second of the nonlinear reference [1/s] (best of ``repeats``)."""
     sim = ReferenceSimulator(params)
-    x = sim.initial(InitialState(speed=5.0, lean=0.1, steer=0.05, lean_rate=0.5))
+    x = sim.initial(UprightState(speed=5.0, lean=0.1, steer=0.05, lean_rate=0.5))
     f = sim.rhs(Torques())
     best = float("inf")
     for _ in range(repeats):

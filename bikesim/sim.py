@@ -22,8 +22,6 @@ Contact modes
 from __future__ import annotations
 
 import math
-import numbers
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -43,6 +41,7 @@ from bikesim.model import ModelOptions, build_scene_spec
 from bikesim.native_build import install_knife_edge_callback
 from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters
 from bikesim.rolling import KnifeEdgeConstraints
+from bikesim.states import UprightState
 
 FloatArray = NDArray[np.float64]
 
@@ -60,31 +59,6 @@ _VX, _VY, _VZ, _WX, _WY, _WZ = range(6)
 
 class SimulationDiverged(RuntimeError):
     """The simulation produced a non-finite state or MuJoCo raised a warning."""
-
-
-@dataclass(frozen=True)
-class UprightState:
-    """An upright-running initial condition in the Meijaard conventions."""
-
-    speed: float
-    """Forward speed v = r_R × rear wheel spin rate [m/s]."""
-    lean: float = 0.0
-    """Lean φ [rad], positive to the right."""
-    steer: float = 0.0
-    """Steer δ [rad], positive to the right."""
-    lean_rate: float = 0.0
-    """φ̇ [rad/s]."""
-    steer_rate: float = 0.0
-    """δ̇ [rad/s]."""
-
-    def __post_init__(self) -> None:
-        for name in ("speed", "lean", "steer", "lean_rate", "steer_rate"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-                raise ParameterError(f"{name}: must be a finite number, got {value!r}")
-        for name in ("lean", "steer"):
-            if not abs(getattr(self, name)) < math.pi / 2:
-                raise ParameterError(f"{name}: must satisfy |{name}| < pi/2, got {getattr(self, name)!r}")
 
 
 class Simulation:
@@ -214,7 +188,7 @@ class Simulation:
     # -- initial conditions ---------------------------------------------------------
 
     def set_upright(self, state: UprightState) -> None:
-        """Put the bicycle at the origin, heading +x, on the knife-edge constraint manifold.
+        """Put the bicycle at the origin, heading ``state.yaw``, on the knife-edge constraint manifold.
 
         Pitch and height follow from the holonomic constraints (both contact
         points on the ground), and the dependent velocities from the
@@ -243,7 +217,7 @@ class Simulation:
         d.qpos[fq + 0 : fq + 2] = 0.0
         # Velocities: u = (vx, vy, vz, ψ̇, φ̇, θ̇, ω_R, δ̇, ω_F); the free joint's
         # body rate is linear in the Euler rates.  Fix φ̇, δ̇, ω_R; solve J G u = 0.
-        angles = (0.0, state.lean, pitch)
+        angles = (state.yaw, state.lean, pitch)
         G = np.zeros((m.nv, 9))
         G[0:3, 0:3] = np.eye(3)
         for k in range(3):
@@ -287,16 +261,16 @@ class Simulation:
         self.forward()
 
     def _contact_heights(self, state: UprightState, pitch: float, z: float) -> FloatArray:
-        self._set_pose(state.lean, state.steer, pitch, z)
+        self._set_pose(state.lean, state.steer, pitch, z, state.yaw)
         mujoco.mj_kinematics(self.model, self.data)
         mujoco.mj_comPos(self.model, self.data)
         self.constraints.evaluate(self.data)
         return self.constraints.heights.copy()
 
-    def _set_pose(self, lean: float, steer: float, pitch: float, z: float) -> None:
+    def _set_pose(self, lean: float, steer: float, pitch: float, z: float, yaw: float = 0.0) -> None:
         fq = self._free_qpos
         self.data.qpos[fq + 2] = z
-        self.data.qpos[fq + 3 : fq + 7] = quat_from_yaw_roll_pitch(0.0, lean, pitch)
+        self.data.qpos[fq + 3 : fq + 7] = quat_from_yaw_roll_pitch(yaw, lean, pitch)
         self.data.qpos[self._steer_q] = steer
 
     # -- physical accessors (Meijaard conventions) --------------------------------------

@@ -24,8 +24,9 @@ from bikesim.experiments import reference_rhs_rate, steady_turn_solve_times
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import canonical_matrices, critical_speeds, published
 from bikesim.reference.benchmarks import basu_mandal_accelerations, linearized_matrices
-from bikesim.reference.simulate import InitialState, ReferenceSimulator
+from bikesim.reference.simulate import ReferenceSimulator
 from bikesim.reference.steady_turn import SteadyTurnSolver
+from bikesim.states import UprightState
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "docs" / "results"
@@ -54,8 +55,8 @@ def reference_validation() -> dict[str, Any]:
     }
     runs = {}
     for label, initial in (
-        ("5 m/s, 0.5 rad/s kick", InitialState(speed=5.0, lean_rate=0.5)),
-        ("3 m/s, 0.5 rad/s kick (falls)", InitialState(speed=3.0, lean_rate=0.5)),
+        ("5 m/s, 0.5 rad/s kick", UprightState(speed=5.0, lean_rate=0.5)),
+        ("3 m/s, 0.5 rad/s kick (falls)", UprightState(speed=3.0, lean_rate=0.5)),
     ):
         sim = ReferenceSimulator(BENCHMARK)
         start = time.perf_counter()

@@ -25,8 +25,9 @@ from bikesim.identify import identified_critical_speeds, identified_eigenvalues
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import canonical_matrices, critical_speeds, eigenvalues, published
 from bikesim.reference.benchmarks import basu_mandal_accelerations, linearized_matrices
-from bikesim.reference.simulate import InitialState, ReferenceSimulator
+from bikesim.reference.simulate import ReferenceSimulator
 from bikesim.reference.steady_turn import SteadyTurnSolver
+from bikesim.states import UprightState
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "docs" / "results"
@@ -95,7 +96,7 @@ def nonlinear_rows() -> list[dict[str, Any]]:
             "[M2007] eq. (5.1)",
         )
     )
-    traj = ReferenceSimulator(BENCHMARK).run(InitialState(speed=5.0, lean_rate=0.5), 10.0)
+    traj = ReferenceSimulator(BENCHMARK).run(UprightState(speed=5.0, lean_rate=0.5), 10.0)
     rows.append(
         row(
             "nonlinear reference: energy drift, 10 s at 5 m/s after a kick",

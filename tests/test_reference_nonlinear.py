@@ -14,7 +14,8 @@ from bikesim.parameters import BENCHMARK, WhippleParameters
 from bikesim.reference import canonical_matrices, published
 from bikesim.reference.benchmarks import basu_mandal_accelerations, basu_mandal_rates, linearized_matrices
 from bikesim.reference.nonlinear import DELTA, PHI, THETA, Torques, WhippleModel
-from bikesim.reference.simulate import InitialState, ReferenceSimulator
+from bikesim.reference.simulate import ReferenceSimulator
+from bikesim.states import UprightState
 
 OTHERS = {
     "heavy_front": dataclasses.replace(BENCHMARK, mH=8.0, c=0.12),
@@ -88,10 +89,10 @@ def test_steer_torque_is_the_generalized_force_of_steer() -> None:
 
 @pytest.mark.parametrize(
     ("initial", "falls"),
-    [(InitialState(speed=5.0, lean_rate=0.5), False), (InitialState(speed=3.0, lean_rate=0.5), True)],
+    [(UprightState(speed=5.0, lean_rate=0.5), False), (UprightState(speed=3.0, lean_rate=0.5), True)],
     ids=["5 m/s kick", "3 m/s falls"],
 )
-def test_energy_and_constraints_over_ten_seconds(initial: InitialState, falls: bool) -> None:
+def test_energy_and_constraints_over_ten_seconds(initial: UprightState, falls: bool) -> None:
     """Issue #3: energy drift ≤ 1e-9 relative, constraint residuals ≤ 1e-10."""
     traj = ReferenceSimulator(BENCHMARK).run(initial, 10.0)
     assert traj.energy_drift < 1e-9
@@ -107,7 +108,7 @@ def test_energy_and_constraints_over_ten_seconds(initial: InitialState, falls: b
 def test_fig4_speed_rises_slightly() -> None:
     """Meijaard 2007 Fig. 4: at 4.6 m/s after the kick the speed settles slightly higher
     (4.55–4.70 m/s on the plot), the lean having given up its energy."""
-    traj = ReferenceSimulator(BENCHMARK).run(InitialState(speed=4.6, lean_rate=0.5), 5.0)
+    traj = ReferenceSimulator(BENCHMARK).run(UprightState(speed=4.6, lean_rate=0.5), 5.0)
     assert 4.6 < traj.speed[-1] < 4.7
 
 
@@ -126,5 +127,5 @@ def test_published_inputs_are_the_basu_mandal_state() -> None:
 
 @pytest.mark.parametrize("p", [BENCHMARK, *OTHERS.values()], ids=["benchmark", *OTHERS])
 def test_other_bicycles_conserve_energy(p: WhippleParameters) -> None:
-    traj = ReferenceSimulator(p).run(InitialState(speed=5.0, lean=0.05, steer_rate=0.3), 3.0)
+    traj = ReferenceSimulator(p).run(UprightState(speed=5.0, lean=0.05, steer_rate=0.3), 3.0)
     assert traj.energy_drift < 1e-9

@@ -162,3 +162,10 @@ def test_initial_state_is_validated(field: str, value: object, rule: str) -> Non
     kwargs: dict[str, object] = {"speed": 3.0, field: value}
     with pytest.raises(ParameterError, match=f"^{field}: .*{re.escape(rule)}"):
         UprightState(**kwargs)  # type: ignore[arg-type]
+
+
+def test_upright_state_with_a_heading(exact: Simulation) -> None:
+    exact.set_upright(UprightState(speed=3.0, lean=0.1, steer=0.05, lean_rate=0.2, yaw=0.7))
+    assert exact.yaw_roll_pitch()[0] == pytest.approx(0.7, abs=1e-14)
+    assert exact.lean() == pytest.approx(0.1, abs=1e-14)
+    assert np.max(exact.slip_speeds()) < 1e-13

@@ -30,21 +30,9 @@ from bikesim.reference.nonlinear import (
     Torques,
     WhippleModel,
 )
+from bikesim.states import UprightState
 
 FloatArray = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class InitialState:
-    """Upright-frame initial condition in Meijaard's conventions (like bikesim.sim.UprightState)."""
-
-    speed: float
-    """v = −r_R θ̇_R [m/s] (rear wheel spin relative to the frame)."""
-    lean: float = 0.0
-    steer: float = 0.0
-    lean_rate: float = 0.0
-    steer_rate: float = 0.0
-    yaw: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -108,7 +96,7 @@ class ReferenceSimulator:
         self._theta = q[THETA]
         return q
 
-    def initial(self, s: InitialState) -> FloatArray:
+    def initial(self, s: UprightState) -> FloatArray:
         x = np.zeros(10)
         x[list(INDEPENDENT_COORDINATES).index(PSI)] = s.yaw
         x[list(INDEPENDENT_COORDINATES).index(PHI)] = s.lean
@@ -131,7 +119,7 @@ class ReferenceSimulator:
 
     def run(
         self,
-        initial: InitialState,
+        initial: UprightState,
         duration: float,
         sample: float = 0.01,
         torques: Torques | None = None,
