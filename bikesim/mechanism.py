@@ -47,7 +47,10 @@ class MechanismParameters:
 
     The defaults are a plausible prototype for a riderless bicycle: a 0.30 m base, a
     0.16 m platform, 0.25 m branches, ±35° of branch rotation about the nominal and
-    ±60 mm of stroke, small geared motors (±15 N m) and screw actuators (±400 N).
+    ±60 mm of stroke, small geared motors (±15 N m) and screw actuators (±400 N), mounted
+    on the top tube 0.55 m ahead of the rear axle and 0.80 m up, carrying a 4 kg load.
+    Inertias are derived from the masses and sizes: slender bars (m ℓ²/12 across,
+    m r²/2 along) and a uniform cube load (m (2s)²/6).
     """
 
     b: float = 0.30
@@ -64,6 +67,24 @@ class MechanismParameters:
     """Base joint torque limit τ_ψ, ± [N m]; > 0."""
     force_limit: float = 400.0
     """Branch force limit F_δ, ± [N]; > 0."""
+    mount_x: float = 0.55
+    """Mounting point on the crossbar: distance ahead of the rear wheel centre [m]; > 0."""
+    mount_height: float = 0.80
+    """Mounting point (middle of the base support) height above the ground, upright [m]; > 0."""
+    m_lower: float = 0.35
+    """Mass of each lower branch bar (turns with ψ, fixed length L/2) [kg]; > 0."""
+    m_upper: float = 0.30
+    """Mass of each upper branch bar (slides by δ; length L/2) [kg]; > 0."""
+    m_platform: float = 0.60
+    """Mass of the motion platform [kg]; > 0."""
+    m_load: float = 4.0
+    """Mass of the load carried by the platform [kg]; > 0."""
+    load_height: float = 0.05
+    """Height of the load's centre of mass above the platform line [m]; > 0."""
+    r_bar: float = 0.012
+    """Radius of the branch bars (for their inertia) [m]; > 0."""
+    load_size: float = 0.06
+    """Half-edge of the cube-shaped load (for its inertia) [m]; > 0."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -88,6 +109,17 @@ class MechanismParameters:
                 "psi_range: the branches would cross the base line within the range "
                 f"(nominal angle {math.degrees(psi0):.3g} deg ± {math.degrees(self.psi_range):.3g} deg)"
             )
+
+    def bar_inertia(self, mass: float) -> tuple[float, float, float]:
+        """Principal inertias of a bar of length L/2: (across, across, along) [kg m²]."""
+        length = self.L / 2
+        across = mass * (3 * self.r_bar**2 + length**2) / 12
+        return across, across, mass * self.r_bar**2 / 2
+
+    @property
+    def load_inertia(self) -> float:
+        """Principal inertia of the cube load about its centre [kg m²]."""
+        return self.m_load * (2 * self.load_size) ** 2 / 6
 
     @property
     def nominal_height(self) -> float:

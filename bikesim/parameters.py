@@ -32,6 +32,7 @@ from typing import Any
 
 __all__ = [
     "BENCHMARK",
+    "CRESCENDO",
     "PRESETS",
     "ParameterError",
     "WhippleParameters",
@@ -240,8 +241,23 @@ Meijaard, Papadopoulos, Ruina & Schwab, Proc. R. Soc. A 463 (2007) 1955–1982,
 doi:10.1098/rspa.2007.1857.
 """
 
+CRESCENDO = WhippleParameters(
+    w=1.101, c=0.0832912572138, lam=0.366519142919, g=9.81,
+    rR=0.339954958444, mR=3.96, IRxx=0.0966455697105, IRyy=0.143776919744,
+    xB=0.312073833522, zB=-0.525854751698, mB=9.18,
+    IBxx=0.499733285449, IByy=1.11746960046, IBzz=0.73927170227, IBxz=-0.0148407505732,
+    xH=0.906569561251, zH=-0.802835004591, mH=4.57,
+    IHxx=0.3840330428, IHyy=0.363142461888, IHzz=0.166357442859, IHxz=-0.0777986089409,
+    rF=0.342550408285, mF=3.545, IFxx=0.0954028662773, IFyy=0.165623459942,
+)  # fmt: skip
+"""A riderless bicycle: the Batavus Crescendo Deluxe measured by J. K. Moore, "Human
+Control of a Bicycle", PhD dissertation, University of California, Davis, 2012 (the
+``bicycleparameters`` package data ``data/bicycles/Crescendo/Parameters/
+CrescendoBenchmark.txt``; mean values, the ± measurement uncertainties dropped).  The
+base of the unmanned bicycle (issue #4)."""
+
 #: Named parameter sets that the CLI accepts in place of a file path.
-PRESETS: dict[str, WhippleParameters] = {"benchmark": BENCHMARK}
+PRESETS: dict[str, WhippleParameters] = {"benchmark": BENCHMARK, "crescendo": CRESCENDO}
 
 
 def load_parameters(path: str | Path) -> WhippleParameters:

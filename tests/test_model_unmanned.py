@@ -1,0 +1,105 @@
+"""The unmanned bicycle's mechanism in MuJoCo against the closed-form kinematics (issue #4 groundwork)."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from bikesim.mechanism import MechanismParameters, Pose, inverse_kinematics
+from bikesim.model_unmanned import LOOP_CLOSURE, MECHANISM_ACTUATORS, PLATFORM, build_unmanned_spec
+from bikesim.parameters import CRESCENDO
+
+MECH = MechanismParameters()
+
+
+def _model(fixed: bool = True) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    m = build_unmanned_spec(CRESCENDO, MECH, fixed_frame=fixed).compile()
+    return m, mujoco.MjData(m)
+
+
+def _set_pose(m: mujoco.MjModel, d: mujoco.MjData, pose: Pose) -> None:
+    j = inverse_kinematics(MECH, pose)
+    psi0 = MECH.nominal_angle
+    # Branch 1 turns about −x, so the platform's angle about +x is B + (ψ₁ − ψ₀) relative to it.
+    for name, value in (
+        ("psi1", j.psi1 - psi0),
+        ("psi2", j.psi2 - psi0),
+        ("delta1", j.delta1),
+        ("delta2", j.delta2),
+        ("platform_hinge", pose.B + j.psi1 - psi0),
+    ):
+        d.qpos[m.joint(name).qposadr[0]] = value
+    mujoco.mj_forward(m, d)
+
+
+def _loop_residual(m: mujoco.MjModel, d: mujoco.MjData) -> float:
+    eq = m.eq(LOOP_CLOSURE).id
+    b1, b2 = m.eq_obj1id[eq], m.eq_obj2id[eq]
+    a1 = d.xpos[b1] + d.xmat[b1].reshape(3, 3) @ m.eq_data[eq][0:3]
+    a2 = d.xpos[b2] + d.xmat[b2].reshape(3, 3) @ m.eq_data[eq][3:6]
+    return float(np.linalg.norm(a1 - a2))
+
+
+def _platform_pose(m: mujoco.MjModel, d: mujoco.MjData) -> Pose:
+    """Platform pose in the mechanism plane from MuJoCo body poses (rear frame fixed)."""
+    rear, plat = m.body("rear_frame").id, m.body(PLATFORM).id
+    R_rear = d.xmat[rear].reshape(3, 3)
+    R = R_rear.T @ d.xmat[plat].reshape(3, 3)
+    left = R_rear.T @ (d.xpos[plat] - d.xpos[rear])  # P₁ in rear frame axes
+    centre = left + R @ np.array([0.0, -MECH.a / 2, 0.0])
+    mount = np.array([MECH.mount_x, 0.0, MECH.mount_height - CRESCENDO.rR])
+    rel = centre - mount
+    return Pose(u=float(-rel[1]), w=float(rel[2] - MECH.nominal_height), B=math.atan2(R[2, 1], R[1, 1]))
+
+
+def test_structure() -> None:
+    m, _ = _model(fixed=False)
+    assert (m.nq, m.nv, m.nu, m.neq) == (10 + 5, 9 + 5, 2 + 4, 1)
+    assert [m.actuator(i).name for i in range(2, 6)] == list(MECHANISM_ACTUATORS)
+    np.testing.assert_array_equal(m.actuator_ctrlrange[2:4], [[-MECH.torque_limit, MECH.torque_limit]] * 2)
+    total = m.body_subtreemass[0]
+    assert total == pytest.approx(
+        CRESCENDO.mR
+        + CRESCENDO.mB
+        + CRESCENDO.mH
+        + CRESCENDO.mF
+        + 2 * MECH.m_lower
+        + 2 * MECH.m_upper
+        + MECH.m_platform
+        + MECH.m_load
+    )
+
+
+@pytest.mark.parametrize("pose", [Pose(0.0, 0.0, 0.0), Pose(0.03, -0.01, 0.12), Pose(-0.02, 0.015, -0.2)])
+def test_static_poses_close_the_loop_and_match_the_kinematics(pose: Pose) -> None:
+    """Issue #4: loop closure ≤ 1e-8 m in static poses; platform pose vs kinematics ≤ 1e-6."""
+    m, d = _model()
+    _set_pose(m, d, pose)
+    assert _loop_residual(m, d) < 1e-8
+    got = _platform_pose(m, d)
+    assert (got.u, got.w, got.B) == pytest.approx((pose.u, pose.w, pose.B), abs=1e-12)
+
+
+def test_loop_closure_in_motion() -> None:
+    """Driven by smooth actuator efforts for 2 s on a fixed frame.  MuJoCo's soft equality
+    (time constant 2 dt) keeps the loop within 1e-5 m; the issue's 1e-6 m in motion needs the
+    exact-mode constraint (the knife-edge callback's treatment), not yet done."""
+    m, d = _model()
+    ids = [m.actuator(n).id for n in MECHANISM_ACTUATORS]
+    worst = 0.0
+    for _ in range(round(2.0 / m.opt.timestep)):
+        t = d.time
+        d.ctrl[ids] = [
+            math.sin(3 * t),
+            -math.sin(3 * t),
+            25 + 10 * math.sin(5 * t),
+            25 - 10 * math.sin(4 * t),
+        ]
+        mujoco.mj_step(m, d)
+        mujoco.mj_kinematics(m, d)
+        worst = max(worst, _loop_residual(m, d))
+    assert worst < 1e-5
+    assert all(w.number == 0 for w in d.warning)
