@@ -401,7 +401,7 @@ def build_parser() -> argparse.ArgumentParser:
             default=default_params,
             type=_params_arg,
             metavar="P",
-            help="a preset (benchmark) or a .toml/.json file with the 26 Meijaard et al. (2007) symbols"
+            help="a preset (benchmark, crescendo) or a .toml/.json file with the 26 Meijaard (2007) symbols"
             + ("" if default_params is None else f"; default {default_params}"),
         )
         sub.add_argument("--json", action="store_true", help="print JSON instead of a table")
