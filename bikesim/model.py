@@ -164,7 +164,7 @@ def build_scene_spec(p: WhippleParameters, options: ModelOptions | None = None) 
     """The bicycle plus floor, light, cameras and the tyre–floor contact pairs."""
     o = options or ModelOptions()
     spec = build_bicycle_spec(p, o)
-    _add_scene(spec, p, o)
+    add_scene(spec, p, o)
     return spec
 
 
@@ -305,7 +305,8 @@ def _capsule(
     )
 
 
-def _add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> None:
+def add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> None:
+    """Add the floor, light, side camera and tyre–floor contact pairs to a bicycle spec."""
     spec.modelname = "bicycle scene"
     spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
     spec.visual.headlight.ambient = [0.3, 0.3, 0.3]

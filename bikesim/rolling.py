@@ -28,6 +28,8 @@ Baumgarte feedback on the residuals (``-2/τ J q̇ - p_z/τ²`` for the normal r
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
@@ -50,20 +52,33 @@ class KnifeEdgeConstraints:
         Time constant τ of the residual feedback [s].
     """
 
-    def __init__(self, model: mujoco.MjModel, baumgarte_timeconst: float) -> None:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        baumgarte_timeconst: float,
+        connects: Sequence[tuple[int, FloatArray, int, FloatArray]] = (),
+    ) -> None:
         self.model = model
         self.tau = float(baumgarte_timeconst)
         self.bodies = [model.body(b).id for b in (names.REAR_WHEEL, names.FRONT_WHEEL)]
         self.radii = [float(model.geom(g).size[0]) for g in (names.REAR_TYRE, names.FRONT_TYRE)]
-        nv = model.nv
-        self.J = np.zeros((6, nv))
+        self.connects = [
+            (int(a), np.asarray(pa, float), int(b), np.asarray(pb, float)) for a, pa, b, pb in connects
+        ]
+        """Loop closures (body a, anchor in a, body b, anchor in b) enforced with the wheels."""
+        nv, n = model.nv, 6 + 3 * len(self.connects)
+        self.J = np.zeros((n, nv))
         self._jacr = np.zeros((3, nv))
         self._jdot = np.zeros((3, nv))
         self._jrdot = np.zeros((3, nv))
+        self._jtmp = np.zeros((3, nv))
         self.points = np.zeros((2, 3))
-        self.bias = np.zeros(6)
-        self.velocity = np.zeros(6)
+        self.bias = np.zeros(n)
+        self.velocity = np.zeros(n)
+        """J q̇: wheel material-point velocities, then the loop closures' relative velocities."""
         self.heights = np.zeros(2)
+        self.loop_residuals = np.zeros((len(self.connects), 3))
+        """Position error of each loop closure, p_a − p_b [m]."""
         self.point_velocities = np.zeros((2, 3))
         """Velocities of the geometric contact points (they slide along the rims) [m/s]."""
 
@@ -97,6 +112,24 @@ class KnifeEdgeConstraints:
             self.points[i] = point
             self.point_velocities[i] = p_dot
             self.heights[i] = point[2]
+        for k, (body_a, anchor_a, body_b, anchor_b) in enumerate(self.connects):
+            rows = slice(6 + 3 * k, 9 + 3 * k)
+            p_a = data.xpos[body_a] + data.xmat[body_a].reshape(3, 3) @ anchor_a
+            p_b = data.xpos[body_b] + data.xmat[body_b].reshape(3, 3) @ anchor_b
+            mujoco.mj_jac(m, data, self.J[rows], self._jacr, p_a, body_a)
+            mujoco.mj_jac(m, data, self._jtmp, self._jacr, p_b, body_b)
+            self.J[rows] -= self._jtmp
+            mujoco.mj_jacDot(m, data, self._jdot, self._jrdot, p_a, body_a)
+            bias = self._jdot @ qvel
+            mujoco.mj_jacDot(m, data, self._jdot, self._jrdot, p_b, body_b)
+            self.bias[rows] = bias - self._jdot @ qvel
+            # In body a's axes: the out-of-plane row of a planar loop then vanishes
+            # identically (exact on the manifold; see the native callback).
+            R = data.xmat[body_a].reshape(3, 3)
+            self.J[rows] = R.T @ self.J[rows]
+            self.bias[rows] = R.T @ self.bias[rows]
+            self.velocity[rows] = self.J[rows] @ qvel
+            self.loop_residuals[k] = R.T @ (p_a - p_b)
 
     def accelerations(self, data: mujoco.MjData, a_free: FloatArray) -> FloatArray:
         """Constrained accelerations q̈ from the unconstrained ones (call :meth:`evaluate` first)."""
@@ -105,19 +138,25 @@ class KnifeEdgeConstraints:
         A = self.J @ X.T
         rhs = -self.bias - self.J @ a_free
         tau = self.tau
-        rhs -= self.velocity * np.array([1.0, 1.0, 2.0, 1.0, 1.0, 2.0]) / tau
-        rhs[2::3] -= self.heights / tau**2
+        # Holonomic rows (wheel normals, loop closures): feedback on velocity and position;
+        # the no-slip rows: on velocity only.
+        gain = np.ones(len(rhs))
+        gain[2:6:3] = 2.0
+        gain[6:] = 2.0
+        rhs -= gain * self.velocity / tau
+        rhs[2:6:3] -= self.heights / tau**2
+        rhs[6:] -= self.loop_residuals.reshape(-1) / tau**2
+        # A row that vanishes identically (the out-of-plane row of a planar loop closure)
+        # carries no constraint: unit pivot, no multiplier (as the native callback does).
+        empty = np.diag(A) < 1e-14
+        A[empty, :] = 0.0
+        A[:, empty] = 0.0
+        A[empty, empty] = 1.0
+        rhs[empty] = 0.0
         lam = np.linalg.solve(A, rhs)
         return a_free + X.T @ lam
 
-    def project_velocity(self, data: mujoco.MjData) -> FloatArray:
-        """qvel with the constraint-violating part removed (mass-orthogonal projection)."""
-        X = np.empty_like(self.J)
-        mujoco.mj_solveM(self.model, data, X, self.J)
-        A = self.J @ X.T
-        return data.qvel - X.T @ np.linalg.solve(A, self.J @ data.qvel)
-
     def slip_speeds(self) -> FloatArray:
         """Horizontal speed of each tyre's material point at its contact [m/s], shape (2,)."""
-        v = self.velocity.reshape(2, 3)
+        v = self.velocity[:6].reshape(2, 3)
         return np.hypot(v[:, 0], v[:, 1])

@@ -37,7 +37,9 @@ from bikesim.conventions import (
     yaw_roll_pitch_from_matrix,
     yaw_roll_pitch_rates,
 )
-from bikesim.model import ModelOptions, build_scene_spec
+from bikesim.mechanism import MechanismParameters
+from bikesim.model import ModelOptions, add_scene, build_scene_spec
+from bikesim.model_unmanned import build_unmanned_spec
 from bikesim.native_build import install_knife_edge_callback
 from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters
 from bikesim.rolling import KnifeEdgeConstraints
@@ -78,6 +80,10 @@ class Simulation:
     exact_integrator:
         Exact mode: ``"rk4"`` (default) or ``"implicitfast"`` (which
         ``mjd_transitionFD`` accepts).
+    mechanism:
+        With a :class:`~bikesim.mechanism.MechanismParameters`, the unmanned bicycle
+        (:mod:`bikesim.model_unmanned`); in exact mode its loop closure is enforced by the
+        same callback as the rolling constraints, and MuJoCo's soft equality is disabled.
     """
 
     def __init__(
@@ -87,15 +93,22 @@ class Simulation:
         options: ModelOptions | None = None,
         baumgarte_timeconst: float | None = None,
         exact_integrator: str = "rk4",
+        mechanism: MechanismParameters | None = None,
     ) -> None:
         if mode not in MODES:
             raise ParameterError(f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
         self.params = params
         self.mode = mode
         self.options = options or ModelOptions()
-        spec = build_scene_spec(params, self.options)
+        self.mechanism = mechanism
+        if mechanism is None:
+            spec = build_scene_spec(params, self.options)
+        else:
+            spec = build_unmanned_spec(params, mechanism, self.options)
+            add_scene(spec, params, self.options)
+        connects = [e for e in spec.equalities if e.type == mujoco.mjtEq.mjEQ_CONNECT]
         if mode == "exact":
-            spec.add_numeric(name=KNIFE_EDGE_NUMERIC, size=6)
+            spec.add_numeric(name=KNIFE_EDGE_NUMERIC, size=7 + 8 * len(connects))
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -112,9 +125,20 @@ class Simulation:
             m.geom(g).id: int(m.geom(g).bodyid[0]) for g in (names.REAR_TYRE, names.FRONT_TYRE)
         }
         tau = baumgarte_timeconst if baumgarte_timeconst is not None else max(0.005, 4.0 * m.opt.timestep)
-        self.constraints = KnifeEdgeConstraints(m, tau)
+        loops = [
+            (int(m.eq_obj1id[i]), m.eq_data[i][0:3].copy(), int(m.eq_obj2id[i]), m.eq_data[i][3:6].copy())
+            for i in range(m.neq)
+            if m.eq_type[i] == mujoco.mjtEq.mjEQ_CONNECT
+        ]
+        self.constraints = KnifeEdgeConstraints(m, tau, loops if mode == "exact" else ())
         if mode == "exact":
             m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+            if loops:
+                # The loop closures join the rolling constraints in the callback's exact
+                # solve; MuJoCo's own (soft) equality and its joint-limit rows would act
+                # after it and break the exact constraints, so both are off: the
+                # mechanism's joint ranges are then the controller's to respect.
+                m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EQUALITY | mujoco.mjtDisableBit.mjDSBL_LIMIT
             if exact_integrator not in _EXACT_INTEGRATORS:
                 raise ParameterError(
                     f"exact_integrator: must be one of {', '.join(_EXACT_INTEGRATORS)}, "
@@ -123,7 +147,10 @@ class Simulation:
             m.opt.integrator = _EXACT_INTEGRATORS[exact_integrator]
             bodies = self.constraints.bodies
             radii = self.constraints.radii
-            m.numeric(KNIFE_EDGE_NUMERIC).data[:] = [2, tau, bodies[0], radii[0], bodies[1], radii[1]]
+            layout = [2, tau, bodies[0], radii[0], bodies[1], radii[1], len(loops)]
+            for body_a, anchor_a, body_b, anchor_b in loops:
+                layout += [body_a, body_b, *anchor_a, *anchor_b]
+            m.numeric(KNIFE_EDGE_NUMERIC).data[:] = layout
             install_knife_edge_callback()
         self._stale = True
         self.forward()
@@ -229,7 +256,7 @@ class Simulation:
         mujoco.mj_comPos(m, d)
         d.qvel[:] = 0.0
         self.constraints.evaluate(d)
-        JG = self.constraints.J @ G
+        JG = self.constraints.J[:6] @ G  # the rolling rows; a mechanism starts at rest
         known = [4, 7, 6]
         unknown = [0, 1, 2, 3, 5, 8]
         u_known = np.array([state.lean_rate, state.steer_rate, state.speed / self.params.rR])

@@ -248,7 +248,8 @@ def test_resolve_parameters_object_and_path(tmp_path):
 
 
 def test_resolve_unknown_preset():
-    with pytest.raises(ParameterError, match=r"^params: 'benchmrk' is neither a preset \(benchmark, crescendo\)"):
+    expected = r"^params: 'benchmrk' is neither a preset \(benchmark, crescendo\)"
+    with pytest.raises(ParameterError, match=expected):
         resolve_parameters("benchmrk")
 
 
