@@ -359,13 +359,17 @@ def _fmt(values: object) -> str:
 
 
 def bicycle_xml(p: WhippleParameters, options: ModelOptions | None = None) -> str:
-    """``bicycle.xml`` with every parameter-derived number at full double precision.
+    """``bicycle.xml`` with every parameter-derived number at full double precision."""
+    return full_precision_xml(build_bicycle_spec(p, options))
+
+
+def full_precision_xml(spec: mujoco.MjSpec) -> str:
+    """The spec's MJCF with every parameter-derived number at full double precision.
 
     ``MjSpec.to_xml`` prints 6 significant digits and turns ``fullinertia`` into a
     rounded principal frame; the bodies' positions, inertials, joint axes and
     tyre sizes are therefore rewritten from the spec with round-tripping digits.
     """
-    spec = build_bicycle_spec(p, options)
     root = ET.fromstring(spec.to_xml())
     for body_el in root.iter("body"):
         body = spec.body(body_el.get("name"))
@@ -384,9 +388,11 @@ def bicycle_xml(p: WhippleParameters, options: ModelOptions | None = None) -> st
                 inertial.set("fullinertia", _fmt(body.fullinertia))
         for joint_el in body_el.findall("joint"):
             joint = spec.joint(joint_el.get("name"))
-            if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
+            if joint.type in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
                 joint_el.set("pos", _fmt(joint.pos))
                 joint_el.set("axis", _fmt(joint.axis))
+                if "range" in joint_el.attrib:
+                    joint_el.set("range", _fmt(joint.range))
         for geom_el in body_el.findall("geom"):
             geom = spec.geom(geom_el.get("name"))
             if geom.type == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
@@ -400,10 +406,17 @@ def bicycle_xml(p: WhippleParameters, options: ModelOptions | None = None) -> st
 
 def scene_xml(p: WhippleParameters, options: ModelOptions | None = None) -> str:
     """``scene.xml``: includes ``bicycle.xml`` and adds only what :func:`build_scene_spec` adds."""
-    o = options or ModelOptions()
-    full = ET.fromstring(build_scene_spec(p, o).to_xml())
-    scene = ET.Element("mujoco", model="bicycle scene")
-    ET.SubElement(scene, "include", file=names.BICYCLE_XML.name)
+    return scene_xml_of(
+        build_scene_spec(p, options or ModelOptions()), names.BICYCLE_XML.name, "bicycle scene"
+    )
+
+
+def scene_xml_of(scene_spec: mujoco.MjSpec, include: str, model_name: str) -> str:
+    """A scene file that includes ``include`` and holds the scene parts of ``scene_spec``
+    (visual, assets, contact pairs, and the world's non-body children)."""
+    full = ET.fromstring(scene_spec.to_xml())
+    scene = ET.Element("mujoco", model=model_name)
+    ET.SubElement(scene, "include", file=include)
     for child in full:
         if child.tag == "worldbody":
             world = ET.SubElement(scene, "worldbody")

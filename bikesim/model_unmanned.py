@@ -19,12 +19,13 @@ slide: exact for a planar mechanism, where the helical joint only sets the branc
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from bikesim.mechanism import MechanismParameters
-from bikesim.model import ModelOptions, build_bicycle_spec
+from bikesim.model import ModelOptions, add_scene, build_bicycle_spec, full_precision_xml, scene_xml_of
 from bikesim.parameters import WhippleParameters
 
 #: Names of the mechanism's elements.
@@ -122,7 +123,7 @@ def add_mechanism(
         objtype=mujoco.mjtObj.mjOBJ_BODY,
         name1=PLATFORM,
         name2=upper2.name,
-        data=np.concatenate([span, np.zeros(9)]),
+        data=np.concatenate([span, np.zeros(7), [1.0, 0.0]]),  # [10] torquescale: MJCF's default
         solref=[loop_timeconst, 1.0],
         solimp=[0.99, 0.999, 0.001, 0.5, 2.0],
     )
@@ -170,3 +171,21 @@ def build_unmanned_spec(
         rear = spec.body("rear_frame")
         spec.delete(rear.first_joint())
     return spec
+
+
+UNMANNED_XML = "unmanned_bicycle.xml"
+UNMANNED_SCENE_XML = "unmanned_scene.xml"
+
+
+def write_unmanned_assets(
+    p: WhippleParameters, m: MechanismParameters, folder: str | Path, options: ModelOptions | None = None
+) -> list[Path]:
+    """Write ``unmanned_bicycle.xml`` and ``unmanned_scene.xml``; return the paths."""
+    o = options or ModelOptions()
+    folder = Path(folder)
+    model_file, scene_file = folder / UNMANNED_XML, folder / UNMANNED_SCENE_XML
+    model_file.write_text(full_precision_xml(build_unmanned_spec(p, m, o)), encoding="utf-8")
+    scene = build_unmanned_spec(p, m, o)
+    add_scene(scene, p, o)
+    scene_file.write_text(scene_xml_of(scene, UNMANNED_XML, "unmanned bicycle scene"), encoding="utf-8")
+    return [model_file, scene_file]

@@ -1,4 +1,4 @@
-"""Regenerate the committed model folder ``assets/`` from the benchmark parameters.
+"""Regenerate the committed model folder ``assets/`` from the parameter presets.
 
 python scripts/build_model.py           # write assets/bicycle.xml and assets/scene.xml
 python scripts/build_model.py --check   # exit 1 if the committed files are stale
@@ -11,9 +11,16 @@ import sys
 import tempfile
 from pathlib import Path
 
+from bikesim.mechanism import MechanismParameters
 from bikesim.model import write_assets
+from bikesim.model_unmanned import write_unmanned_assets
 from bikesim.names import ASSETS_DIR
-from bikesim.parameters import BENCHMARK
+from bikesim.parameters import BENCHMARK, CRESCENDO
+
+
+def write_all(folder: str | Path) -> list[Path]:
+    """The benchmark bicycle and the unmanned bicycle (Crescendo + default mechanism)."""
+    return write_assets(BENCHMARK, folder) + write_unmanned_assets(CRESCENDO, MechanismParameters(), folder)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -23,13 +30,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="compare instead of writing")
     args = parser.parse_args(argv)
     if not args.check:
-        for path in write_assets(BENCHMARK, ASSETS_DIR):
+        for path in write_all(ASSETS_DIR):
             print(f"wrote {path.relative_to(ASSETS_DIR.parent)}")
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         stale = [
             fresh.name
-            for fresh in write_assets(BENCHMARK, tmp)
+            for fresh in write_all(tmp)
             if not (ASSETS_DIR / fresh.name).exists()
             or (ASSETS_DIR / fresh.name).read_text() != Path(fresh).read_text()
         ]

@@ -103,3 +103,33 @@ def test_loop_closure_in_motion() -> None:
         worst = max(worst, _loop_residual(m, d))
     assert worst < 1e-5
     assert all(w.number == 0 for w in d.warning)
+
+
+def test_committed_unmanned_assets_are_current_and_exact(tmp_path) -> None:
+    from bikesim.model import ModelOptions, add_scene
+    from bikesim.model_unmanned import write_unmanned_assets
+    from bikesim.names import ASSETS_DIR
+
+    for fresh in write_unmanned_assets(CRESCENDO, MECH, tmp_path):
+        assert (ASSETS_DIR / fresh.name).read_text() == fresh.read_text(), (
+            f"{fresh.name}: run scripts/build_model.py"
+        )
+    from_file = mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "unmanned_scene.xml"))
+    spec = build_unmanned_spec(CRESCENDO, MECH)
+    add_scene(spec, CRESCENDO, ModelOptions())
+    built = spec.compile()
+    for field in (
+        "body_mass",
+        "body_inertia",
+        "body_ipos",
+        "body_iquat",
+        "body_pos",
+        "jnt_axis",
+        "jnt_pos",
+        "jnt_range",
+        "eq_data",
+        "eq_solref",
+        "eq_solimp",
+        "actuator_ctrlrange",
+    ):
+        np.testing.assert_array_equal(getattr(from_file, field), getattr(built, field), err_msg=field)
