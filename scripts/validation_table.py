@@ -280,7 +280,12 @@ def markdown(rows: list[dict[str, Any]]) -> str:
             else (f"{r['bikesim']:.1f}" if "[ms]" in r["quantity"] else f"{r['bikesim']:.2e}")
         )
         tol = r["tolerance"]
-        tol_text = "reported" if np.isnan(tol) else (f"≥ {tol:.0f}" if rate else f"≤ {tol:.0e}")
+        if np.isnan(tol):
+            tol_text = "reported"
+        elif rate:
+            tol_text = f"≥ {tol:.0f}"
+        else:
+            tol_text = f"≤ {tol:g}" if "[ms]" in r["quantity"] else f"≤ {tol:.0e}"
         verdict = "—" if np.isnan(tol) else ("yes" if r["pass"] else "**no**")
         lines.append(
             f"| {r['quantity']} | {r['published']} | {value} | {tol_text} | {verdict} | {r['source']} |"
