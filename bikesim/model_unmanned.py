@@ -33,6 +33,7 @@ PSI_JOINTS = ("psi1", "psi2")
 DELTA_JOINTS = ("delta1", "delta2")
 PLATFORM = "platform"
 LOAD = "load"
+PLATFORM_HINGE = "platform_hinge"
 LOOP_CLOSURE = "loop_closure"
 MECHANISM_ACTUATORS = ("tau_psi1", "tau_psi2", "force_delta1", "force_delta2")
 
@@ -88,7 +89,7 @@ def add_mechanism(
         branches.append((upper, m.L * direction))
     upper1, end1 = branches[0]
     platform = upper1.add_body(name=PLATFORM, pos=end1)
-    platform.add_joint(name="platform_hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1.0, 0.0, 0.0])
+    platform.add_joint(name=PLATFORM_HINGE, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1.0, 0.0, 0.0])
     span = _plane(m.a, 0.0)  # P₁ → P₂ at the nominal pose
     platform.explicitinertial = True
     platform.mass = m.m_platform

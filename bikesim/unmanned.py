@@ -15,8 +15,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from bikesim.mechanism import MechanismParameters, Pose, efforts_for_wrench, inverse_kinematics
-from bikesim.model_unmanned import DELTA_JOINTS, MECHANISM_ACTUATORS, PSI_JOINTS
+from bikesim.mechanism import Joints as JointValues
+from bikesim.mechanism import (
+    MechanismParameters,
+    Pose,
+    efforts_for_wrench,
+    forward_kinematics,
+    inverse_kinematics,
+)
+from bikesim.model_unmanned import DELTA_JOINTS, MECHANISM_ACTUATORS, PLATFORM_HINGE, PSI_JOINTS
 from bikesim.sim import Simulation
 
 FloatArray = NDArray[np.float64]
@@ -35,6 +42,7 @@ class MechanismJoints:
         self._q = np.array([m.joint(j).qposadr[0] for j in joints])
         self._v = np.array([m.joint(j).dofadr[0] for j in joints])
         self._actuators = np.array([m.actuator(a).id for a in MECHANISM_ACTUATORS])
+        self._hinge_q = m.joint(PLATFORM_HINGE).qposadr[0]
         # The hinges measure ψᵢ − ψ₀ (zero at the nominal pose).
         self._offset = np.array([self.mechanism.nominal_angle] * 2 + [0.0, 0.0])
 
@@ -43,6 +51,21 @@ class MechanismJoints:
 
     def rates(self) -> FloatArray:
         return self.sim.data.qvel[self._v].copy()
+
+    def set_positions(self, values: FloatArray) -> None:
+        """Place the mechanism at consistent (ψ₁, ψ₂, δ₁, δ₂) (at rest) and recompute the kinematics.
+
+        The platform hinge (on branch 1, which turns by −(ψ₁ − ψ₀) in the sense of B) is
+        set so that the platform's rotation is the forward kinematics' B.
+        """
+        values = np.asarray(values, dtype=float)
+        pose, closure = forward_kinematics(self.mechanism, JointValues(*values))
+        if abs(closure) > 1e-9:
+            raise ValueError(f"values: the loop does not close ({closure:.3g} m); use inverse_kinematics")
+        self.sim.data.qpos[self._q] = values - self._offset
+        self.sim.data.qpos[self._hinge_q] = pose.B + values[0] - self.mechanism.nominal_angle
+        self.sim.data.qvel[self._v] = 0.0
+        self.sim.forward()
 
     def apply(self, efforts: FloatArray) -> None:
         """Set the four actuators' controls (τ_ψ₁, τ_ψ₂ [N m], F_δ₁, F_δ₂ [N])."""
