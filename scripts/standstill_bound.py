@@ -15,6 +15,7 @@ import dataclasses
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 from bikesim.mechanism import MechanismParameters, Pose, in_workspace
 from bikesim.parameters import CRESCENDO
@@ -49,7 +50,7 @@ def max_shift(m: MechanismParameters, step: float = 1e-3) -> float:
 
 
 def main() -> None:
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name, changes in VARIANTS.items():
         m = dataclasses.replace(MechanismParameters(), **changes)
         model = standstill_lean_model(CRESCENDO, m)
