@@ -62,9 +62,9 @@ def main() -> None:
         f"Worst residual: {worst:.1e} m (test tolerance 1e-12 m).",
         "",
         f"The largest offset, u = {largest['u_m']:.2f} m, holds the bicycle at only "
-        f"{abs(largest['lean_rad']):.4f} rad: the default mechanism cannot hold the 0.05 rad",
-        "lean of the standstill balance demonstration (issue #4), which needs a heavier load",
-        "or more lateral travel.",
+        f"{abs(largest['lean_rad']):.4f} rad, less than the 0.05 rad start of the standstill balance",
+        "demonstration (issue #4); recovering dynamically is bounded more tightly still, see",
+        "[standstill_bound.md](standstill_bound.md).",
         "",
     ]
     (OUT / "static_balance.md").write_text("\n".join(lines), encoding="utf-8")
