@@ -117,6 +117,13 @@ class MechanismParameters:
         return across, across, mass * self.r_bar**2 / 2
 
     @property
+    def platform_inertia(self) -> tuple[float, float]:
+        """Principal inertias of the platform about its centre: (across, along) [kg m²]: a
+        bar of length a across, a (2 r_bar)-square section along (+ 1e-6 so that it is
+        never degenerate)."""
+        return self.m_platform * self.a**2 / 12, 1e-6 + self.m_platform * (2 * self.r_bar) ** 2 / 6
+
+    @property
     def load_inertia(self) -> float:
         """Principal inertia of the cube load about its centre [kg m²]."""
         return self.m_load * (2 * self.load_size) ** 2 / 6

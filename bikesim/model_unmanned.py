@@ -94,8 +94,8 @@ def add_mechanism(
     platform.explicitinertial = True
     platform.mass = m.m_platform
     platform.ipos = 0.5 * span
-    across = m.m_platform * m.a**2 / 12
-    platform.inertia = [across, 1e-6 + m.m_platform * (2 * m.r_bar) ** 2 / 6, across]
+    across, along = m.platform_inertia
+    platform.inertia = [across, along, across]
     platform.add_geom(
         default=visual,
         name="platform_plate",

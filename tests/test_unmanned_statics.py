@@ -15,6 +15,7 @@ from bikesim.parameters import CRESCENDO
 from bikesim.reference.unmanned import (
     StandstillLeanModel,
     bicycle_masses,
+    frozen_parameters,
     mechanism_masses,
     standstill_lean_model,
     static_balance_lean,
@@ -99,3 +100,36 @@ def test_standstill_model_heights_match_the_statics() -> None:
         -model.shift_moment * u / model.mass_height, rel=1e-5
     )
     assert model.growth_rate > 0
+
+
+def test_frozen_parameters_lump_the_mechanism_as_mujoco_does() -> None:
+    """Mass, centre of mass and inertia tensor of rear frame + mechanism (nominal pose),
+    lumped by the reference, against MuJoCo's bodies (paper axes, about the lumped centre)."""
+    frozen = frozen_parameters(CRESCENDO, MECH)
+    sim = placed_unmanned(CRESCENDO, MECH, 0.0, Pose(0.0, 0.0, 0.0))
+    m, d = sim.model, sim.data
+    rear = wheel_contact(sim, names.REAR_WHEEL, CRESCENDO.rR)
+    flip = np.diag([1.0, -1.0, -1.0])  # MuJoCo world axes → paper axes (upright, yaw zero)
+    parts = ["rear_frame"] + [b.name for b in mechanism_masses(MECH, Pose(0.0, 0.0, 0.0))]
+    ids = [m.body(name).id for name in parts]
+    masses = m.body_mass[ids]
+    coms = np.array([flip @ (d.xipos[i] - rear) for i in ids])
+    com = masses @ coms / masses.sum()
+    tensor = np.zeros((3, 3))
+    for i, mass, c in zip(ids, masses, coms, strict=True):
+        rot = flip @ d.ximat[i].reshape(3, 3)
+        r = c - com
+        tensor += rot @ np.diag(m.body_inertia[i]) @ rot.T + mass * (r @ r * np.eye(3) - np.outer(r, r))
+    assert frozen.mB == pytest.approx(masses.sum(), rel=1e-14)
+    np.testing.assert_allclose([frozen.xB, 0.0, frozen.zB], com, atol=1e-12)
+    expected = np.array([[frozen.IBxx, 0, frozen.IBxz], [0, frozen.IByy, 0], [frozen.IBxz, 0, frozen.IBzz]])
+    np.testing.assert_allclose(tensor, expected, atol=1e-10)
+
+
+def test_standstill_inertia_is_the_frozen_bicycles_roll_inertia() -> None:
+    from bikesim.reference.linear import canonical_matrices
+
+    frozen = canonical_matrices(frozen_parameters(CRESCENDO, MECH))
+    model = standstill_lean_model(CRESCENDO, MECH)
+    assert model.inertia == pytest.approx(frozen.M[0, 0], rel=1e-12)
+    assert model.mass_height == pytest.approx(-frozen.K0[0, 0], rel=1e-12)

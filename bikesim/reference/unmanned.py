@@ -19,6 +19,7 @@ bicycle rest leaning left (φ* < 0).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -150,7 +151,7 @@ class StandstillLeanModel:
 def _own_inertias(m: MechanismParameters) -> dict[str, float]:
     """Each mechanism body's inertia about the forward axis through its centre [kg m²]."""
     return {
-        "platform": m.m_platform * m.a**2 / 12,
+        "platform": m.platform_inertia[0],
         "load": m.load_inertia,
         **{f"branch{i}_lower": m.bar_inertia(m.m_lower)[0] for i in (1, 2)},
         **{f"branch{i}_upper": m.bar_inertia(m.m_upper)[0] for i in (1, 2)},
@@ -190,7 +191,9 @@ def standstill_lean_model(p: WhippleParameters, m: MechanismParameters) -> Stand
         shift_moment += b.mass * dr[1]
         coupling += b.mass * (-b.com[2]) * dr[1] + own[b.name] * dalpha
         shift_inertia += b.mass * float(dr @ dr) + own[b.name] * dalpha**2
-    inertia = canonical_matrices(p).M[0, 0] + sum(b.mass * b.com[2] ** 2 + own[b.name] for b in mechanism)
+    inertia = canonical_matrices(p).M[0, 0] + sum(
+        b.mass * (b.com[1] ** 2 + b.com[2] ** 2) + own[b.name] for b in mechanism
+    )
     return StandstillLeanModel(
         inertia=inertia,
         mass_height=-sum(b.mass * b.com[2] for b in bicycle_masses(p) + mechanism),
@@ -198,4 +201,51 @@ def standstill_lean_model(p: WhippleParameters, m: MechanismParameters) -> Stand
         coupling=coupling,
         shift_inertia=shift_inertia,
         g=p.g,
+    )
+
+
+def _own_inertia_tensors(m: MechanismParameters, pose: Pose) -> dict[str, FloatArray]:
+    """Each mechanism body's inertia tensor about its centre, paper axes [kg m²]."""
+    j = inverse_kinematics(m, pose)
+    tensors: dict[str, FloatArray] = {}
+    for i, psi, sign in ((1, j.psi1, 1.0), (2, j.psi2, -1.0)):
+        d = np.array([0.0, sign * math.cos(psi), -math.sin(psi)])  # along the branch, paper axes
+        for part, mass in (("lower", m.m_lower), ("upper", m.m_upper)):
+            across, _, along = m.bar_inertia(mass)
+            tensors[f"branch{i}_{part}"] = across * np.eye(3) + (along - across) * np.outer(d, d)
+    c, s = math.cos(pose.B), math.sin(pose.B)
+    along_platform = np.array([0.0, c, s])  # the platform line, rotated by B (right end down)
+    across, along = m.platform_inertia
+    tensors["platform"] = across * np.eye(3) + (along - across) * np.outer(along_platform, along_platform)
+    tensors["load"] = m.load_inertia * np.eye(3)
+    return tensors
+
+
+def frozen_parameters(p: WhippleParameters, m: MechanismParameters) -> WhippleParameters:
+    """The Whipple parameters of the unmanned bicycle with the mechanism frozen at its nominal
+    pose: the mechanism bodies lumped into the rear frame B (mass, centre of mass and
+    inertia by the parallel-axis theorem).  The design model for controllers."""
+    nominal = Pose(0.0, 0.0, 0.0)
+    own = _own_inertia_tensors(m, nominal)
+    rear = PointMass("rear_frame", p.mB, np.array([p.xB, 0.0, p.zB]))
+    bodies = [rear, *mechanism_masses(m, nominal)]
+    inertias = {
+        "rear_frame": np.array([[p.IBxx, 0.0, p.IBxz], [0.0, p.IByy, 0.0], [p.IBxz, 0.0, p.IBzz]]),
+        **own,
+    }
+    mass = sum(b.mass for b in bodies)
+    com = sum((b.mass * b.com for b in bodies), np.zeros(3)) / mass
+    tensor = np.zeros((3, 3))
+    for b in bodies:
+        r = b.com - com
+        tensor += inertias[b.name] + b.mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
+    return dataclasses.replace(
+        p,
+        mB=mass,
+        xB=float(com[0]),
+        zB=float(com[2]),
+        IBxx=float(tensor[0, 0]),
+        IByy=float(tensor[1, 1]),
+        IBzz=float(tensor[2, 2]),
+        IBxz=float(tensor[0, 2]),
     )
