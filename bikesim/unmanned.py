@@ -1,4 +1,5 @@
-"""The unmanned bicycle's mechanism in a simulation: joint access and platform-pose control.
+"""The unmanned bicycle's mechanism in a simulation: joint access, platform-pose control and
+a riding controller.
 
 :class:`PlatformPoseController` realizes a commanded platform pose (u, w, B) with
 actuator-level feedback: the joint targets come from the closed-form inverse kinematics
@@ -6,15 +7,24 @@ actuator-level feedback: the joint targets come from the closed-form inverse kin
 plus a feed-forward of the efforts that hold the platform and load against gravity
 (minimum-norm through the force map).  Targets from the inverse kinematics are
 consistent, so the redundant loops do not fight at the target.
+
+:class:`UnmannedRideController` balances and steers the unmanned bicycle in motion: the
+steer-torque LQR, heading and speed loops of :mod:`bikesim.control`, designed on the
+Whipple model with the mechanism frozen at its nominal pose
+(:func:`bikesim.reference.unmanned.frozen_parameters`), plus a tilt assist that shifts
+the load against the lean error (u = −k_tilt (φ − φ_ref), held by the pose controller).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from bikesim import names
+from bikesim.control import HeadingController, LQRController, SpeedController
 from bikesim.mechanism import Joints as JointValues
 from bikesim.mechanism import (
     MechanismParameters,
@@ -24,6 +34,7 @@ from bikesim.mechanism import (
     inverse_kinematics,
 )
 from bikesim.model_unmanned import DELTA_JOINTS, MECHANISM_ACTUATORS, PLATFORM_HINGE, PSI_JOINTS
+from bikesim.reference.unmanned import frozen_parameters
 from bikesim.sim import Simulation
 
 FloatArray = NDArray[np.float64]
@@ -97,3 +108,65 @@ class PlatformPoseController:
         feedforward = efforts_for_wrench(m, pose, np.array([0.0, weight, 0.0]))
         limits = np.array([m.torque_limit, m.torque_limit, m.force_limit, m.force_limit])
         return np.clip(feedforward + kp * (target - positions) - kd * rates, -limits, limits)
+
+
+class UnmannedRideController:
+    """Pedal, steer and tilt for the unmanned bicycle at a target speed and heading.
+
+    ``__call__(sim)`` sets all six controls of the simulation: pedal torque (PI on speed),
+    steer torque (LQR on (φ, δ, φ̇, δ̇) with the heading loop's lean reference) and the
+    four mechanism efforts (:class:`PlatformPoseController` towards the platform pose
+    (−k_tilt (φ − φ_ref), 0, 0), clipped to ``max_shift``).  ``tilt=False`` holds the
+    platform centred.  Heading ψ and lean φ are the paper's (positive to the right).
+
+    Parameters: ``speed`` [m/s], ``heading`` [rad], ``k_tilt`` [m/rad], ``max_shift`` [m],
+    ``period`` — control period [s] (controls are held in between; a multiple of the
+    simulation's timestep).
+    """
+
+    def __init__(
+        self,
+        sim: Simulation,
+        speed: float,
+        heading: float = 0.0,
+        *,
+        tilt: bool = True,
+        k_tilt: float = 0.5,
+        max_shift: float = 0.08,
+        period: float = 1e-3,
+    ) -> None:
+        self.joints = MechanismJoints(sim)
+        m = self.joints.mechanism
+        self.speed, self.heading = float(speed), float(heading)
+        self.tilt, self.k_tilt, self.max_shift = tilt, float(k_tilt), float(max_shift)
+        self.every = max(1, round(period / sim.timestep))
+        self.lqr = LQRController(frozen_parameters(sim.params, m))
+        self.heading_loop = HeadingController(g=sim.params.g)
+        pedal_limit = float(sim.model.actuator(names.PEDAL).ctrlrange[1])
+        self.speed_loop = SpeedController(pedal_limit, self.every * sim.timestep)
+        self.pose_control = PlatformPoseController(m, g=sim.params.g)
+        self._steer_limit = float(sim.model.actuator(names.STEER_MOTOR).ctrlrange[1])
+        self._pedal, self._steer = (
+            sim.model.actuator(names.PEDAL).id,
+            sim.model.actuator(names.STEER_MOTOR).id,
+        )
+        self._calls = 0
+
+    def __call__(self, sim: Simulation) -> None:
+        """Update the controls (every ``period``); call once before each ``sim.step()``."""
+        self._calls += 1
+        if (self._calls - 1) % self.every:
+            return
+        v = sim.forward_speed()
+        yaw = sim.yaw_roll_pitch()[0]
+        error = math.remainder(self.heading - yaw, math.tau)
+        lean_ref = self.heading_loop.lean_reference(v, error)
+        x = np.array([sim.lean(), sim.steer(), sim.lean_rate(), sim.steer_rate()])
+        steer = self.lqr.steer_torque(v, x, lean_ref)
+        sim.data.ctrl[self._steer] = min(max(steer, -self._steer_limit), self._steer_limit)
+        sim.data.ctrl[self._pedal] = self.speed_loop(v - self.speed)
+        shift = -self.k_tilt * (x[0] - lean_ref) if self.tilt else 0.0
+        shift = min(max(shift, -self.max_shift), self.max_shift)
+        self.joints.apply(
+            self.pose_control.efforts(Pose(shift, 0.0, 0.0), self.joints.positions(), self.joints.rates())
+        )
