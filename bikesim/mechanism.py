@@ -225,18 +225,26 @@ def wrench_from_efforts(m: MechanismParameters, pose: Pose, efforts: FloatArray)
     return velocity_jacobian(m, pose).T @ np.asarray(efforts, dtype=float)
 
 
-def efforts_for_wrench(m: MechanismParameters, pose: Pose, wrench: FloatArray) -> FloatArray:
-    """Actuator efforts giving ``wrench``, resolving the redundancy by the minimum of
-    Σ (effortᵢ / limitᵢ)² (each actuator loaded in proportion to its limit).
+def effort_limits(m: MechanismParameters) -> FloatArray:
+    """(τ_ψ₁, τ_ψ₂, F_δ₁, F_δ₂) limits [N m, N m, N, N]."""
+    return np.array([m.torque_limit, m.torque_limit, m.force_limit, m.force_limit])
 
-    Raises ``ValueError`` if the result exceeds a limit (the wrench is not available there).
-    """
+
+def min_norm_efforts(m: MechanismParameters, pose: Pose, wrench: FloatArray) -> FloatArray:
+    """Actuator efforts giving ``wrench``, resolving the redundancy by the minimum of
+    Σ (effortᵢ / limitᵢ)² (each actuator loaded in proportion to its limit); no limit check."""
     J = velocity_jacobian(m, pose)
-    limits = np.array([m.torque_limit, m.torque_limit, m.force_limit, m.force_limit])
+    limits = effort_limits(m)
     # efforts = W y with W = diag(limits): minimize |y|² subject to (J W)ᵀ y = wrench.
     A = (J * limits[:, None]).T  # 3×4
-    y = A.T @ np.linalg.solve(A @ A.T, np.asarray(wrench, dtype=float))
-    efforts = limits * y
+    return np.asarray(limits * (A.T @ np.linalg.solve(A @ A.T, np.asarray(wrench, dtype=float))))
+
+
+def efforts_for_wrench(m: MechanismParameters, pose: Pose, wrench: FloatArray) -> FloatArray:
+    """:func:`min_norm_efforts`, raising ``ValueError`` if the result exceeds a limit (the
+    wrench is not available at that pose)."""
+    efforts = min_norm_efforts(m, pose, wrench)
+    limits = effort_limits(m)
     if np.any(np.abs(efforts) > limits * (1 + 1e-12)):
         raise ValueError(
             f"wrench {np.asarray(wrench).tolist()} needs efforts {efforts.tolist()} "

@@ -29,9 +29,12 @@ from bikesim.mechanism import Joints as JointValues
 from bikesim.mechanism import (
     MechanismParameters,
     Pose,
+    effort_limits,
     efforts_for_wrench,
     forward_kinematics,
     inverse_kinematics,
+    min_norm_efforts,
+    velocity_jacobian,
 )
 from bikesim.model_unmanned import DELTA_JOINTS, MECHANISM_ACTUATORS, PLATFORM_HINGE, PSI_JOINTS
 from bikesim.reference.unmanned import frozen_parameters
@@ -106,8 +109,40 @@ class PlatformPoseController:
         kd = np.array([self.kd_psi, self.kd_psi, self.kd_delta, self.kd_delta])
         weight = (m.m_platform + m.m_load) * self.g
         feedforward = efforts_for_wrench(m, pose, np.array([0.0, weight, 0.0]))
-        limits = np.array([m.torque_limit, m.torque_limit, m.force_limit, m.force_limit])
+        limits = effort_limits(m)
         return np.clip(feedforward + kp * (target - positions) - kd * rates, -limits, limits)
+
+
+@dataclass
+class TiltTorqueController:
+    """Realizes a commanded tilt torque through the four mechanism actuators.
+
+    The tilt torque T [N m] is the moment about the crossbar (forward) axis that the mechanism
+    exerts on the platform, positive in the sense of B and of the lean (right side down);
+    its reaction acts on the rear frame through the base joints, and nothing else pushes on
+    the frame.  The efforts are the minimum-norm (limit-weighted) solution of
+    Jᵀ efforts = (F_u, F_w + (m_platform + m_load) g, T) (:func:`efforts_for_wrench`),
+    where F_u, F_w hold the platform's position at (u, w) = ``hold`` with a task-space PD
+    (``kp`` [N/m], ``kd`` [N s/m]); B is left to the torque.  Efforts beyond a limit are
+    scaled down together (direction kept).
+    """
+
+    mechanism: MechanismParameters
+    g: float = 9.81
+    kp: float = 2000.0
+    kd: float = 80.0
+    hold: tuple[float, float] = (0.0, 0.0)
+
+    def efforts(self, torque: float, positions: FloatArray, rates: FloatArray) -> FloatArray:
+        m = self.mechanism
+        pose, _ = forward_kinematics(m, JointValues(*positions))
+        J = velocity_jacobian(m, pose)
+        pose_rates = np.linalg.pinv(J) @ rates
+        weight = (m.m_platform + m.m_load) * self.g
+        force_u = self.kp * (self.hold[0] - pose.u) - self.kd * pose_rates[0]
+        force_w = self.kp * (self.hold[1] - pose.w) - self.kd * pose_rates[1] + weight
+        efforts = min_norm_efforts(m, pose, np.array([force_u, force_w, float(torque)]))
+        return np.asarray(efforts / max(1.0, float(np.max(np.abs(efforts) / effort_limits(m)))))
 
 
 class UnmannedRideController:

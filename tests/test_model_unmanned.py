@@ -7,8 +7,9 @@ import math
 import mujoco
 import numpy as np
 import pytest
+import scipy.linalg
 
-from bikesim.mechanism import MechanismParameters, Pose, inverse_kinematics
+from bikesim.mechanism import MechanismParameters, Pose, efforts_for_wrench, inverse_kinematics
 from bikesim.model_unmanned import LOOP_CLOSURE, MECHANISM_ACTUATORS, PLATFORM, build_unmanned_spec
 from bikesim.parameters import CRESCENDO
 
@@ -133,3 +134,27 @@ def test_committed_unmanned_assets_are_current_and_exact(tmp_path) -> None:
         "actuator_ctrlrange",
     ):
         np.testing.assert_array_equal(getattr(from_file, field), getattr(built, field), err_msg=field)
+
+
+@pytest.mark.parametrize("pose", [Pose(0.0, 0.0, 0.0), Pose(0.05, -0.01, 0.15), Pose(-0.08, 0.02, -0.2)])
+def test_force_map_balances_an_external_wrench_in_mujoco(pose: Pose) -> None:
+    """Actuator efforts from ``efforts_for_wrench`` against the opposite wrench applied to the
+    platform (at its centre): in MuJoCo the net generalized force (no gravity, at rest) has no
+    component along any motion the loop closure allows (the equality is soft, so qacc itself
+    is not exactly zero: the check is on the forces)."""
+    m, d = _model()
+    m.opt.gravity[:] = 0.0
+    _set_pose(m, d, pose)
+    wrench = np.array([30.0, -20.0, 4.0])  # F_p [N], F_q [N], M [N m] (sense of B)
+    efforts = efforts_for_wrench(MECH, pose, wrench)
+    d.ctrl[[m.actuator(a).id for a in MECHANISM_ACTUATORS]] = efforts
+    # p right = −y, q up = +z; B (right end down) turns about +x.
+    force = wrench[0] * np.array([0.0, -1.0, 0.0]) + wrench[1] * np.array([0.0, 0.0, 1.0])
+    d.xfrc_applied[m.body(PLATFORM).id] = -np.concatenate([force, [wrench[2], 0.0, 0.0]])
+    mujoco.mj_forward(m, d)
+    free_motions = scipy.linalg.null_space(d.efc_J.reshape(d.nefc, m.nv))
+    assert np.max(np.abs(free_motions.T @ d.qfrc_smooth)) < 1e-10
+    # Without the opposing wrench the same efforts do move the mechanism.
+    d.xfrc_applied[:] = 0.0
+    mujoco.mj_forward(m, d)
+    assert np.max(np.abs(free_motions.T @ d.qfrc_smooth)) > 1.0

@@ -8,10 +8,17 @@ import numpy as np
 import pytest
 
 from bikesim.mechanism import Joints as MechanismJointValues
-from bikesim.mechanism import MechanismParameters, Pose, forward_kinematics
+from bikesim.mechanism import (
+    MechanismParameters,
+    Pose,
+    effort_limits,
+    forward_kinematics,
+    inverse_kinematics,
+    wrench_from_efforts,
+)
 from bikesim.parameters import CRESCENDO
 from bikesim.sim import Simulation, UprightState
-from bikesim.unmanned import MechanismJoints, PlatformPoseController
+from bikesim.unmanned import MechanismJoints, PlatformPoseController, TiltTorqueController
 
 MECH = MechanismParameters()
 
@@ -67,3 +74,30 @@ def test_pose_controller_tracks_the_inverse_kinematics() -> None:
 def test_plain_bicycle_has_no_mechanism() -> None:
     with pytest.raises(ValueError, match="not an unmanned bicycle"):
         MechanismJoints(Simulation())
+
+
+def test_tilt_torque_turns_the_platform_and_reacts_on_the_frame() -> None:
+    """A positive tilt torque (sense of B and of the lean) turns the platform right-end-down;
+    its reaction, the only push on the frame, leans the bicycle the other way."""
+    sim = Simulation(CRESCENDO, mode="exact", mechanism=MECH)
+    sim.set_upright(UprightState(speed=0.0))
+    joints, tilt = MechanismJoints(sim), TiltTorqueController(MECH)
+    for _ in range(round(0.1 / sim.timestep)):
+        joints.apply(tilt.efforts(0.5, joints.positions(), joints.rates()))
+        sim.step()
+    pose, _ = forward_kinematics(MECH, MechanismJointValues(*joints.positions()))
+    assert pose.B > 0.01
+    assert sim.lean() < -1e-4
+    assert abs(pose.u) < 5e-3 and abs(pose.w) < 5e-3
+
+
+def test_tilt_efforts_realize_the_commanded_wrench() -> None:
+    tilt = TiltTorqueController(MECH, kp=0.0, kd=0.0)
+    pose = Pose(0.02, 0.0, 0.1)
+    positions = inverse_kinematics(MECH, pose).as_array()
+    efforts = tilt.efforts(1.5, positions, np.zeros(4))
+    weight = (MECH.m_platform + MECH.m_load) * tilt.g
+    np.testing.assert_allclose(wrench_from_efforts(MECH, pose, efforts), [0.0, weight, 1.5], atol=1e-9)
+    # Beyond the limits the efforts are scaled down together, never past a limit.
+    big = tilt.efforts(1e4, positions, np.zeros(4))
+    assert np.max(np.abs(big) / effort_limits(MECH)) == pytest.approx(1.0)
