@@ -17,6 +17,12 @@ def _register_envs() -> None:
         gymnasium.register(
             id="bikesim/Bicycle-v0", entry_point="bikesim.env:BicycleEnv", max_episode_steps=1000
         )
+    if "bikesim/UnmannedBicycle-v0" not in gymnasium.registry:
+        gymnasium.register(
+            id="bikesim/UnmannedBicycle-v0",
+            entry_point="bikesim.env_unmanned:UnmannedBicycleEnv",
+            max_episode_steps=1000,
+        )
 
 
 _register_envs()

@@ -256,7 +256,9 @@ class BicyclePolicy:
     task (else ``"balance"``): ``balance`` holds φ_ref = 0, ``heading`` and ``path`` feed
     the observed heading error through :class:`HeadingController`.  Call :meth:`reset`
     at the start of each episode (it clears the speed integrator).  The returned action
-    [pedal torque, steer torque] (N m, float32) is clipped to the action range.
+    [pedal torque, steer torque] (N m, float32) is clipped to the action range; on the
+    unmanned bicycle the tilt torque is zero and the LQR is designed on the frozen-mechanism
+    parameters.
     """
 
     def __init__(
@@ -271,7 +273,8 @@ class BicyclePolicy:
     ) -> None:
         env = _unwrapped(env_or_params)
         if hasattr(env, "action_space") and hasattr(env, "params"):
-            params = env.params
+            # The unmanned bicycle's design model has its mechanism frozen (``design_params``).
+            params = getattr(env, "design_params", env.params)
             low = np.asarray(env.action_space.low, dtype=float)
             high = np.asarray(env.action_space.high, dtype=float)
             dt = float(env.dt)
@@ -303,7 +306,9 @@ class BicyclePolicy:
             self.lean_ref = self.heading.lean_reference(v, float(o[OBS_HEADING_ERROR]))
         steer = self.lqr.steer_torque(v, o[list(OBS_STATE)], self.lean_ref)
         pedal = self.speed(float(o[OBS_SPEED_ERROR]))
-        return np.clip(np.array([pedal, steer]), self.low, self.high).astype(np.float32)
+        action = np.zeros(len(self.low))  # further actions (the tilt torque) stay zero
+        action[:2] = pedal, steer
+        return np.clip(action, self.low, self.high).astype(np.float32)
 
 
 class ZeroPolicy:

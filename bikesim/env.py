@@ -129,6 +129,10 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
+    #: (name, unit, low, high) of each observation, in order.
+    observation_spec: tuple[tuple[str, str, float, float], ...] = OBSERVATION
+    #: Whether open-loop episodes may run through ``mujoco.rollout`` (no per-step Python).
+    supports_batched_rollout = True
 
     def __init__(
         self,
@@ -147,7 +151,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         height: int = 480,
         camera_name: str = names.TRACKING_CAMERA,
     ) -> None:
-        self._init_kwargs = dict(
+        self._init_kwargs: dict[str, Any] = dict(
             params=params,
             mode=mode,
             timestep=timestep,
@@ -184,7 +188,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             )
         self.params = resolve_parameters(params)
         options = ModelOptions() if timestep is None else ModelOptions(timestep=timestep)
-        self.sim = Simulation(self.params, mode=mode, options=options)
+        self.sim = self._make_simulation(mode, options)
         m = self.sim.model
         self.frame_skip = frame_skip
         self.dt = self.sim.timestep * frame_skip
@@ -195,17 +199,17 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.initial_speed = self.target_speed if initial_speed is None else float(initial_speed)
         self.reset_noise_scale = float(reset_noise_scale)
         self.fall_lean = float(fall_lean)
-        low, high = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
+        low, high = self._action_bounds()
         self._action_box = spaces.Box(
             low=low.astype(np.float32), high=high.astype(np.float32), dtype=np.float32
         )
         self.action_space = self._action_box
-        obs_low = np.array([o[2] for o in OBSERVATION])
-        obs_high = np.array([o[3] for o in OBSERVATION])
+        obs_low = np.array([o[2] for o in self.observation_spec])
+        obs_high = np.array([o[3] for o in self.observation_spec])
         self.observation_space = spaces.Box(low=obs_low, high=obs_high, dtype=np.float64)
         self._floor = m.geom(names.FLOOR).id
         self._body_geoms = [i for i in range(m.ngeom) if m.geom_group[i] == 2]  # frame, fork, rider
-        self._last_obs = np.zeros(len(OBSERVATION))
+        self._last_obs = np.zeros(len(self.observation_spec))
         self.render_mode = render_mode
         self._renderer: Any = None
         self._render_size = (width, height)
@@ -244,10 +248,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             raise ValueError(f"action: must be finite, got {a.tolist()}")
         low, high = box.low, box.high
         a = np.clip(a, low, high)
-        self.sim.data.ctrl[:] = a
         diverged = False
         try:
-            self.sim.step(self.frame_skip)
+            self._actuate(a)
         except SimulationDiverged:
             diverged = True
         if diverged:
@@ -325,6 +328,24 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.task.set_state(state["task"])
         self._last_obs = state["last_obs"]
 
+    # -- hooks for variants (the unmanned bicycle) -----------------------------------------
+
+    def _make_simulation(self, mode: str, options: ModelOptions) -> Simulation:
+        return Simulation(self.params, mode=mode, options=options)
+
+    def _action_bounds(self) -> tuple[FloatArray, FloatArray]:
+        """The action box: the actuators' ``ctrlrange``."""
+        m = self.sim.model
+        return m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
+
+    def _actuate(self, action: FloatArray) -> None:
+        """Apply a (clipped) action for one control step (``frame_skip`` physics steps)."""
+        self.sim.data.ctrl[:] = action
+        self.sim.step(self.frame_skip)
+
+    def _extra_observation(self) -> list[float]:
+        return []
+
     # -- helpers -------------------------------------------------------------------------
 
     def _task_observation(self) -> Observation:
@@ -356,6 +377,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
                 s.yaw_rate,
                 self.task.heading_error(s),
                 self.task.target_distance(s),
+                *self._extra_observation(),
             ]
         )
 

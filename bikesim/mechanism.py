@@ -253,6 +253,21 @@ def efforts_for_wrench(m: MechanismParameters, pose: Pose, wrench: FloatArray) -
     return efforts
 
 
+def available_tilt_torque(m: MechanismParameters, pose: Pose, vertical_force: float) -> float:
+    """The largest |M| [N m] such that the wrench (0, ``vertical_force``, ±M) is within every
+    actuator limit at ``pose`` (minimum-norm efforts): the tilt torque the mechanism can
+    exert while holding its platform and load up."""
+    limits = effort_limits(m)
+    hold = min_norm_efforts(m, pose, np.array([0.0, vertical_force, 0.0]))
+    per_newton_metre = min_norm_efforts(m, pose, np.array([0.0, 0.0, 1.0]))
+    if np.any(np.abs(hold) >= limits):
+        return 0.0
+    # |hold ± M e| ≤ limits for every actuator, both signs.
+    with np.errstate(divide="ignore"):
+        room = (limits - np.abs(hold)) / np.abs(per_newton_metre)
+    return float(np.min(room))
+
+
 def in_workspace(m: MechanismParameters, pose: Pose, min_singular_value: float = 1e-3) -> bool:
     """Whether the pose is reachable within the joint ranges and away from singularities
     (the smallest singular value of J, in rad/m or 1/rad units, above the threshold)."""

@@ -276,7 +276,7 @@ def _lqr_policy(u: BicycleEnv) -> Callable[[FloatArray], Any]:
         from bikesim.control import BicyclePolicy
     except ImportError as exc:
         raise RolloutError(f"the lqr policy needs bikesim.control, which cannot be imported: {exc}") from None
-    policy: Callable[[FloatArray], Any] = BicyclePolicy(u.params, u.task.name)
+    policy: Callable[[FloatArray], Any] = BicyclePolicy(u, u.task.name)
     return policy
 
 
@@ -700,7 +700,7 @@ def run_rollouts(
         bar = _progress_bar(episodes * steps, progress)
         run = _Run(env, pol, steps, recorder, bar, writer)
         try:
-            if batch and pol.open_loop:
+            if batch and pol.open_loop and getattr(env.unwrapped, "supports_batched_rollout", True):
                 _batched_episodes(run, seeds)
             else:
                 for i, s in enumerate(seeds):

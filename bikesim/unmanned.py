@@ -123,8 +123,12 @@ class TiltTorqueController:
     the frame.  The efforts are the minimum-norm (limit-weighted) solution of
     Jᵀ efforts = (F_u, F_w + (m_platform + m_load) g, T) (:func:`efforts_for_wrench`),
     where F_u, F_w hold the platform's position at (u, w) = ``hold`` with a task-space PD
-    (``kp`` [N/m], ``kd`` [N s/m]); B is left to the torque.  Efforts beyond a limit are
-    scaled down together (direction kept).
+    (``kp`` [N/m], ``kd`` [N s/m]).  The rotation B is left to the torque, except for an
+    optional centring spring and damper (``kp_rotation`` [N m/rad], ``kd_rotation``
+    [N m s/rad], default 0) added to the moment, which keeps a zero command from letting
+    the platform tip over; with it a constant torque turns the platform to B = T/kp_rotation
+    and the frame feels the torque only while the platform turns.  Efforts beyond a limit
+    are scaled down together (direction kept).
     """
 
     mechanism: MechanismParameters
@@ -132,6 +136,8 @@ class TiltTorqueController:
     kp: float = 2000.0
     kd: float = 80.0
     hold: tuple[float, float] = (0.0, 0.0)
+    kp_rotation: float = 0.0
+    kd_rotation: float = 0.0
 
     def efforts(self, torque: float, positions: FloatArray, rates: FloatArray) -> FloatArray:
         m = self.mechanism
@@ -141,7 +147,8 @@ class TiltTorqueController:
         weight = (m.m_platform + m.m_load) * self.g
         force_u = self.kp * (self.hold[0] - pose.u) - self.kd * pose_rates[0]
         force_w = self.kp * (self.hold[1] - pose.w) - self.kd * pose_rates[1] + weight
-        efforts = min_norm_efforts(m, pose, np.array([force_u, force_w, float(torque)]))
+        moment = float(torque) - self.kp_rotation * pose.B - self.kd_rotation * pose_rates[2]
+        efforts = min_norm_efforts(m, pose, np.array([force_u, force_w, moment]))
         return np.asarray(efforts / max(1.0, float(np.max(np.abs(efforts) / effort_limits(m)))))
 
 
