@@ -9,7 +9,9 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from bikesim.mechanism import MechanismParameters, Pose, efforts_for_wrench
 from bikesim.model import ModelOptions
+from bikesim.model_unmanned import MECHANISM_ACTUATORS
 from bikesim.parameters import BENCHMARK, WhippleParameters
 from bikesim.reference.nonlinear import Torques
 from bikesim.reference.simulate import ReferenceSimulator
@@ -64,10 +66,17 @@ def step_rate(
     options: ModelOptions | None = None,
     steps: int = 20000,
     repeats: int = 5,
+    mechanism: MechanismParameters | None = None,
 ) -> float:
     """Single-thread ``mj_step`` rate [steps/s]: the best of ``repeats`` timings of
-    ``steps`` steps from the 5 m/s kicked state (a benchmark, not a test)."""
-    sim = Simulation(params, mode=mode, options=options)
+    ``steps`` steps from the 5 m/s kicked state (a benchmark, not a test).  With a
+    ``mechanism`` (the unmanned bicycle) its actuators hold the platform and load against
+    gravity at the nominal pose (constant efforts)."""
+    sim = Simulation(params, mode=mode, options=options, mechanism=mechanism)
+    if mechanism is not None:
+        weight = (mechanism.m_platform + mechanism.m_load) * params.g
+        hold = efforts_for_wrench(mechanism, Pose(0.0, 0.0, 0.0), np.array([0.0, weight, 0.0]))
+        sim.data.ctrl[[sim.model.actuator(a).id for a in MECHANISM_ACTUATORS]] = hold
     best = float("inf")
     for _ in range(repeats):
         sim.set_upright(UprightState(speed=5.0, lean_rate=0.5))

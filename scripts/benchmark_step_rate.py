@@ -5,6 +5,8 @@
 Each mode steps the benchmark bicycle from an upright 5 m/s state with a
 0.5 rad/s lean-rate kick; the best of ``repeats`` timings of ``steps`` steps is
 reported, with the exact/fast ratio (machines here are noisy: compare the ratio).
+The unmanned bicycle (riderless Crescendo with the tilt mechanism holding its load) is
+timed in the same run, against the plain Crescendo bicycle.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ from pathlib import Path
 import mujoco
 
 from bikesim.experiments import step_rate
+from bikesim.mechanism import MechanismParameters
+from bikesim.parameters import CRESCENDO
 from bikesim.sim import Simulation
 
 
@@ -30,10 +34,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = parser.parse_args(argv)
     rates = {mode: step_rate(mode=mode, steps=args.steps, repeats=args.repeats) for mode in ("fast", "exact")}
+    plain, unmanned = {}, {}
+    for mode in ("fast", "exact"):
+        plain[mode] = step_rate(CRESCENDO, mode=mode, steps=args.steps, repeats=args.repeats)
+        unmanned[mode] = step_rate(
+            CRESCENDO, mode=mode, steps=args.steps, repeats=args.repeats, mechanism=MechanismParameters()
+        )
     result = {
         "fast_steps_per_s": rates["fast"],
         "exact_steps_per_s": rates["exact"],
         "exact_over_fast": rates["exact"] / rates["fast"],
+        "crescendo_steps_per_s": plain,
+        "unmanned_steps_per_s": unmanned,
+        "unmanned_over_crescendo": {mode: unmanned[mode] / plain[mode] for mode in plain},
         "timestep_s": Simulation().timestep,
         "mujoco": mujoco.__version__,
         "machine": platform.processor() or platform.machine(),
@@ -41,6 +54,11 @@ def main(argv: list[str] | None = None) -> int:
     for mode in ("fast", "exact"):
         print(f"{mode:5s} mode: {rates[mode]:10.0f} steps/s (one thread)")
     print(f"exact/fast ratio: {result['exact_over_fast']:.3f}")
+    for mode in ("fast", "exact"):
+        print(
+            f"unmanned {mode:5s}: {unmanned[mode]:10.0f} steps/s, "
+            f"{unmanned[mode] / plain[mode]:.3f} × the plain Crescendo's {plain[mode]:.0f}"
+        )
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(result, indent=2) + "\n")
