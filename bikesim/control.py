@@ -312,14 +312,17 @@ class BicyclePolicy:
 
 
 class ZeroPolicy:
-    """The zero-action baseline: no pedal and no steer torque."""
+    """The zero-action baseline: no pedal and no steer torque (nor tilt torque: ``size`` 3)."""
+
+    def __init__(self, size: int = 2) -> None:
+        self.size = size
 
     def reset(self) -> None:
         pass
 
     def __call__(self, obs: ArrayLike) -> NDArray[np.float32]:
         del obs
-        return np.zeros(2, dtype=np.float32)
+        return np.zeros(self.size, dtype=np.float32)
 
 
 @dataclass(frozen=True)

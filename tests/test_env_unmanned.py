@@ -10,7 +10,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import bikesim  # noqa: F401  (registers the environments)
-from bikesim.control import BicyclePolicy
+from bikesim.control import BicyclePolicy, ZeroPolicy
 from bikesim.env_unmanned import UnmannedBicycleEnv
 from bikesim.mechanism import MechanismParameters, Pose, available_tilt_torque
 
@@ -47,8 +47,7 @@ def test_lqr_policy_balances_and_zero_action_falls() -> None:
     steps, fell, obs = _run(env, BicyclePolicy(env), 500)
     assert (steps, fell) == (500, False)
     assert abs(obs[9]) < 1e-3 and abs(obs[10]) < 1e-3  # a zero tilt command keeps the platform level
-    zero = np.zeros(3, dtype=np.float32)
-    steps, fell, _ = _run(env, lambda _obs: zero, 500)
+    steps, fell, _ = _run(env, ZeroPolicy(3), 500)
     assert fell and steps < 500
 
 
