@@ -339,21 +339,10 @@ def _num(x: float | None) -> float:
     return float("nan") if x is None else float(x)
 
 
-def wheel_contact(sim: Simulation, wheel: str, radius: float) -> FloatArray:
-    """Lowest point of a knife-edge wheel (MuJoCo world axes)."""
-    centre = sim.data.xpos[sim.model.body(wheel).id]
-    axle = sim.data.xaxis[sim.model.joint(wheel).id]
-    up = np.array([0.0, 0.0, 1.0])
-    in_plane_up = up - (up @ axle) * axle
-    return np.asarray(centre - radius * in_plane_up / np.linalg.norm(in_plane_up))
-
-
 def lateral_com_offset(sim: Simulation) -> float:
     """Horizontal distance [m] of the total centre of mass to the right of the line through
     the two wheel contacts: zero where gravity exerts no moment about that line."""
-    sim.forward()
-    rear = wheel_contact(sim, names.REAR_WHEEL, sim.params.rR)
-    front = wheel_contact(sim, names.FRONT_WHEEL, sim.params.rF)
+    rear, front = sim.contact_points()
     forward = (front - rear)[:2] / np.linalg.norm((front - rear)[:2])
     right = np.array([forward[1], -forward[0]])  # MuJoCo's y points left
     return float(right @ (sim.data.subtree_com[0][:2] - rear[:2]))

@@ -342,6 +342,13 @@ class Simulation:
         mujoco.mj_energyVel(self.model, self.data)
         return float(self.data.energy[0] + self.data.energy[1])
 
+    def contact_points(self) -> FloatArray:
+        """The knife-edge contact points, the lowest points of the rims (rear, front) [m],
+        world axes, shape (2, 3)."""
+        self._sync()
+        self.constraints.evaluate(self.data)
+        return self.constraints.points.copy()
+
     def slip_speeds(self) -> FloatArray:
         """Horizontal slip speed of each tyre at its contact [m/s], (rear, front).
 

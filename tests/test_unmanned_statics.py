@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from bikesim import names
-from bikesim.compare import lateral_com_offset, placed_unmanned, static_balance_residual, wheel_contact
+from bikesim.compare import lateral_com_offset, placed_unmanned, static_balance_residual
 from bikesim.mechanism import MechanismParameters, Pose, inverse_kinematics
 from bikesim.parameters import CRESCENDO
 from bikesim.reference.unmanned import (
@@ -29,7 +28,7 @@ POSE = Pose(0.06, 0.01, -0.1)
 
 def test_mechanism_masses_are_where_mujoco_puts_them() -> None:
     sim = placed_unmanned(CRESCENDO, MECH, 0.0, POSE)
-    rear = wheel_contact(sim, names.REAR_WHEEL, CRESCENDO.rR)
+    rear = sim.contact_points()[0]
     for body in mechanism_masses(MECH, POSE) + bicycle_masses(CRESCENDO):
         world = sim.data.xipos[sim.model.body(body.name).id] - rear
         paper = np.array([world[0], -world[1], -world[2]])
@@ -108,7 +107,7 @@ def test_frozen_parameters_lump_the_mechanism_as_mujoco_does() -> None:
     frozen = frozen_parameters(CRESCENDO, MECH)
     sim = placed_unmanned(CRESCENDO, MECH, 0.0, Pose(0.0, 0.0, 0.0))
     m, d = sim.model, sim.data
-    rear = wheel_contact(sim, names.REAR_WHEEL, CRESCENDO.rR)
+    rear = sim.contact_points()[0]
     flip = np.diag([1.0, -1.0, -1.0])  # MuJoCo world axes → paper axes (upright, yaw zero)
     parts = ["rear_frame"] + [b.name for b in mechanism_masses(MECH, Pose(0.0, 0.0, 0.0))]
     ids = [m.body(name).id for name in parts]
