@@ -148,16 +148,6 @@ class StandstillLeanModel:
         return mass, stiffness, np.array([0.0, 1.0])
 
 
-def _own_inertias(m: MechanismParameters) -> dict[str, float]:
-    """Each mechanism body's inertia about the forward axis through its centre [kg m²]."""
-    return {
-        "platform": m.platform_inertia[0],
-        "load": m.load_inertia,
-        **{f"branch{i}_lower": m.bar_inertia(m.m_lower)[0] for i in (1, 2)},
-        **{f"branch{i}_upper": m.bar_inertia(m.m_upper)[0] for i in (1, 2)},
-    }
-
-
 def _rotations(m: MechanismParameters, pose: Pose) -> dict[str, float]:
     """Each mechanism body's rotation in the frame, in the sense of the lean [rad]: the
     branches turn by −ψ₁ and +ψ₂ (planar angles ψ₁ and π − ψ₂), the platform by B."""
@@ -179,7 +169,8 @@ def standstill_lean_model(p: WhippleParameters, m: MechanismParameters) -> Stand
 
     nominal = Pose(0.0, 0.0, 0.0)
     mechanism = mechanism_masses(m, nominal)
-    own = _own_inertias(m)
+    # Each body's own inertia about the forward axis (the bodies turn about it with the lean).
+    own = {name: float(tensor[0, 0]) for name, tensor in _own_inertia_tensors(m, nominal).items()}
     step = 1e-6
     plus = {b.name: b for b in mechanism_masses(m, Pose(step, 0.0, 0.0))}
     minus = {b.name: b for b in mechanism_masses(m, Pose(-step, 0.0, 0.0))}
