@@ -24,7 +24,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bikesim.mechanism import MechanismParameters
+from bikesim.mechanism import Joints, MechanismParameters
 from bikesim.model import ModelOptions, add_scene, build_bicycle_spec, full_precision_xml, scene_xml_of
 from bikesim.parameters import WhippleParameters
 
@@ -36,6 +36,20 @@ LOAD = "load"
 PLATFORM_HINGE = "platform_hinge"
 LOOP_CLOSURE = "loop_closure"
 MECHANISM_ACTUATORS = ("tau_psi1", "tau_psi2", "force_delta1", "force_delta2")
+
+
+def joint_positions(m: MechanismParameters, joints: Joints, B: float) -> dict[str, float]:
+    """MJCF joint values of a mechanism configuration with platform rotation B [rad]: the
+    hinges measure ψᵢ − ψ₀ (zero at the nominal pose); the platform hinge sits on branch 1,
+    which turns by −(ψ₁ − ψ₀) in the sense of B, so it reads B + (ψ₁ − ψ₀)."""
+    psi0 = m.nominal_angle
+    return {
+        PSI_JOINTS[0]: joints.psi1 - psi0,
+        PSI_JOINTS[1]: joints.psi2 - psi0,
+        DELTA_JOINTS[0]: joints.delta1,
+        DELTA_JOINTS[1]: joints.delta2,
+        PLATFORM_HINGE: B + joints.psi1 - psi0,
+    }
 
 
 def _plane(p: float, q: float) -> np.ndarray:

@@ -36,7 +36,7 @@ from bikesim.mechanism import (
     min_norm_efforts,
     velocity_jacobian,
 )
-from bikesim.model_unmanned import DELTA_JOINTS, MECHANISM_ACTUATORS, PLATFORM_HINGE, PSI_JOINTS
+from bikesim.model_unmanned import DELTA_JOINTS, MECHANISM_ACTUATORS, PSI_JOINTS, joint_positions
 from bikesim.reference.unmanned import frozen_parameters
 from bikesim.sim import Simulation
 
@@ -56,7 +56,6 @@ class MechanismJoints:
         self._q = np.array([m.joint(j).qposadr[0] for j in joints])
         self._v = np.array([m.joint(j).dofadr[0] for j in joints])
         self._actuators = np.array([m.actuator(a).id for a in MECHANISM_ACTUATORS])
-        self._hinge_q = m.joint(PLATFORM_HINGE).qposadr[0]
         # The hinges measure ψᵢ − ψ₀ (zero at the nominal pose).
         self._offset = np.array([self.mechanism.nominal_angle] * 2 + [0.0, 0.0])
 
@@ -67,17 +66,15 @@ class MechanismJoints:
         return self.sim.data.qvel[self._v].copy()
 
     def set_positions(self, values: FloatArray) -> None:
-        """Place the mechanism at consistent (ψ₁, ψ₂, δ₁, δ₂) (at rest) and recompute the kinematics.
-
-        The platform hinge (on branch 1, which turns by −(ψ₁ − ψ₀) in the sense of B) is
-        set so that the platform's rotation is the forward kinematics' B.
-        """
-        values = np.asarray(values, dtype=float)
-        pose, closure = forward_kinematics(self.mechanism, JointValues(*values))
+        """Place the mechanism at consistent (ψ₁, ψ₂, δ₁, δ₂) (at rest) and recompute the
+        kinematics; the platform hinge follows from the forward kinematics' B."""
+        joints = JointValues(*np.asarray(values, dtype=float))
+        pose, closure = forward_kinematics(self.mechanism, joints)
         if abs(closure) > 1e-9:
             raise ValueError(f"values: the loop does not close ({closure:.3g} m); use inverse_kinematics")
-        self.sim.data.qpos[self._q] = values - self._offset
-        self.sim.data.qpos[self._hinge_q] = pose.B + values[0] - self.mechanism.nominal_angle
+        m = self.sim.model
+        for name, value in joint_positions(self.mechanism, joints, pose.B).items():
+            self.sim.data.qpos[m.joint(name).qposadr[0]] = value
         self.sim.data.qvel[self._v] = 0.0
         self.sim.forward()
 

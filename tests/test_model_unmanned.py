@@ -10,7 +10,13 @@ import pytest
 import scipy.linalg
 
 from bikesim.mechanism import MechanismParameters, Pose, efforts_for_wrench, inverse_kinematics
-from bikesim.model_unmanned import LOOP_CLOSURE, MECHANISM_ACTUATORS, PLATFORM, build_unmanned_spec
+from bikesim.model_unmanned import (
+    LOOP_CLOSURE,
+    MECHANISM_ACTUATORS,
+    PLATFORM,
+    build_unmanned_spec,
+    joint_positions,
+)
 from bikesim.parameters import CRESCENDO
 
 MECH = MechanismParameters()
@@ -22,16 +28,7 @@ def _model(fixed: bool = True) -> tuple[mujoco.MjModel, mujoco.MjData]:
 
 
 def _set_pose(m: mujoco.MjModel, d: mujoco.MjData, pose: Pose) -> None:
-    j = inverse_kinematics(MECH, pose)
-    psi0 = MECH.nominal_angle
-    # Branch 1 turns about −x, so the platform's angle about +x is B + (ψ₁ − ψ₀) relative to it.
-    for name, value in (
-        ("psi1", j.psi1 - psi0),
-        ("psi2", j.psi2 - psi0),
-        ("delta1", j.delta1),
-        ("delta2", j.delta2),
-        ("platform_hinge", pose.B + j.psi1 - psi0),
-    ):
+    for name, value in joint_positions(MECH, inverse_kinematics(MECH, pose), pose.B).items():
         d.qpos[m.joint(name).qposadr[0]] = value
     mujoco.mj_forward(m, d)
 
