@@ -9,14 +9,7 @@ import numpy as np
 
 from bikesim import names
 from bikesim.env import OBSERVATION, BicycleEnv, FloatArray
-from bikesim.mechanism import (
-    Joints,
-    MechanismParameters,
-    Pose,
-    available_tilt_torque,
-    forward_kinematics,
-    velocity_jacobian,
-)
+from bikesim.mechanism import MechanismParameters, Pose, available_tilt_torque, platform_state
 from bikesim.model import ModelOptions
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.unmanned import frozen_parameters
@@ -133,9 +126,5 @@ class UnmannedBicycleEnv(BicycleEnv):
             self.sim.step()
 
     def _extra_observation(self) -> list[float]:
-        if not hasattr(self, "joints"):  # during BicycleEnv.__init__
-            return [0.0] * 4
-        q, v = self.joints.positions(), self.joints.rates()
-        pose, _ = forward_kinematics(self.mechanism, Joints(*q))
-        rates = np.linalg.pinv(velocity_jacobian(self.mechanism, pose)) @ v
+        pose, rates, _ = platform_state(self.mechanism, self.joints.positions(), self.joints.rates())
         return [pose.u, pose.B, float(rates[0]), float(rates[2])]

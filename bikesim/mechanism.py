@@ -230,10 +230,24 @@ def effort_limits(m: MechanismParameters) -> FloatArray:
     return np.array([m.torque_limit, m.torque_limit, m.force_limit, m.force_limit])
 
 
-def min_norm_efforts(m: MechanismParameters, pose: Pose, wrench: FloatArray) -> FloatArray:
-    """Actuator efforts giving ``wrench``, resolving the redundancy by the minimum of
-    Σ (effortᵢ / limitᵢ)² (each actuator loaded in proportion to its limit); no limit check."""
+def platform_state(
+    m: MechanismParameters, positions: FloatArray, rates: FloatArray
+) -> tuple[Pose, FloatArray, FloatArray]:
+    """Platform pose, its rates (u̇ [m/s], ẇ [m/s], Ḃ [rad/s]) and the velocity Jacobian J
+    there, from joint positions and rates (ψ₁, ψ₂, δ₁, δ₂); the rates solve J ṗ = q̇ in the
+    least-squares sense (exactly for consistent rates)."""
+    pose, _ = forward_kinematics(m, Joints(*positions))
     J = velocity_jacobian(m, pose)
+    return pose, np.linalg.pinv(J) @ np.asarray(rates, dtype=float), J
+
+
+def min_norm_efforts(
+    m: MechanismParameters, pose: Pose, wrench: FloatArray, jacobian: FloatArray | None = None
+) -> FloatArray:
+    """Actuator efforts giving ``wrench``, resolving the redundancy by the minimum of
+    Σ (effortᵢ / limitᵢ)² (each actuator loaded in proportion to its limit); no limit check.
+    ``jacobian``: J at ``pose`` if the caller has it."""
+    J = velocity_jacobian(m, pose) if jacobian is None else jacobian
     limits = effort_limits(m)
     # efforts = W y with W = diag(limits): minimize |y|² subject to (J W)ᵀ y = wrench.
     A = (J * limits[:, None]).T  # 3×4

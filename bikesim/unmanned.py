@@ -34,7 +34,7 @@ from bikesim.mechanism import (
     forward_kinematics,
     inverse_kinematics,
     min_norm_efforts,
-    velocity_jacobian,
+    platform_state,
 )
 from bikesim.model_unmanned import DELTA_JOINTS, MECHANISM_ACTUATORS, PSI_JOINTS, joint_positions
 from bikesim.reference.unmanned import frozen_parameters
@@ -138,14 +138,12 @@ class TiltTorqueController:
 
     def efforts(self, torque: float, positions: FloatArray, rates: FloatArray) -> FloatArray:
         m = self.mechanism
-        pose, _ = forward_kinematics(m, JointValues(*positions))
-        J = velocity_jacobian(m, pose)
-        pose_rates = np.linalg.pinv(J) @ rates
+        pose, pose_rates, J = platform_state(m, positions, rates)
         weight = (m.m_platform + m.m_load) * self.g
         force_u = self.kp * (self.hold[0] - pose.u) - self.kd * pose_rates[0]
         force_w = self.kp * (self.hold[1] - pose.w) - self.kd * pose_rates[1] + weight
         moment = float(torque) - self.kp_rotation * pose.B - self.kd_rotation * pose_rates[2]
-        efforts = min_norm_efforts(m, pose, np.array([force_u, force_w, moment]))
+        efforts = min_norm_efforts(m, pose, np.array([force_u, force_w, moment]), jacobian=J)
         return np.asarray(efforts / max(1.0, float(np.max(np.abs(efforts) / effort_limits(m)))))
 
 
