@@ -8,16 +8,20 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from numpy.typing import NDArray
 
-from bikesim.mechanism import MechanismParameters, Pose, efforts_for_wrench
+from bikesim.mechanism import Joints, MechanismParameters, Pose, efforts_for_wrench, forward_kinematics
 from bikesim.model import ModelOptions
 from bikesim.model_unmanned import MECHANISM_ACTUATORS
-from bikesim.parameters import BENCHMARK, WhippleParameters
+from bikesim.parameters import BENCHMARK, CRESCENDO, WhippleParameters
 from bikesim.reference.nonlinear import Torques
 from bikesim.reference.simulate import ReferenceSimulator
 from bikesim.reference.steady_turn import SteadyTurnSolver
 from bikesim.sim import Simulation
 from bikesim.states import UprightState
+from bikesim.unmanned import MechanismJoints, PlatformPoseController, UnmannedRideController
+
+FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -106,3 +110,64 @@ def steady_turn_solve_times(params: WhippleParameters = BENCHMARK, speed: float 
     """Wall-clock seconds of steady-turn solves at leans 5–30° (three rounds)."""
     solver = SteadyTurnSolver(params)
     return [solver.solve(lean=math.radians(d), speed=speed).solve_time for d in (5, 10, 15, 20, 25, 30) * 3]
+
+
+@dataclass(frozen=True)
+class UnmannedRide:
+    """Samples of an unmanned-bicycle run: time [s], lean φ [rad], heading ψ [rad], forward
+    speed [m/s] and platform shift u [m]; ``fell_at`` [s] when |φ| passed the fall lean."""
+
+    t: FloatArray
+    lean: FloatArray
+    heading: FloatArray
+    speed: FloatArray
+    shift: FloatArray
+    fell_at: float | None
+
+
+def unmanned_ride(
+    control: str,
+    seconds: float,
+    *,
+    mode: str = "exact",
+    params: WhippleParameters = CRESCENDO,
+    mechanism: MechanismParameters | None = None,
+    speed: float = 2.0,
+    lean: float = 0.05,
+    heading: float = 0.5,
+    sample: float | None = None,
+    fall_lean: float = math.radians(45.0),
+) -> UnmannedRide:
+    """Ride the unmanned bicycle from an upright ``speed`` with an initial ``lean``.
+
+    ``control``: "steer+tilt" or "steer" (:class:`bikesim.unmanned.UnmannedRideController`
+    towards ``heading``, with or without the tilt assist) or "none" (no pedal or steer
+    torque; the mechanism only holds its platform centred).  Samples every ``sample``
+    seconds (default: every step); the run stops at the first sample beyond ``fall_lean``.
+    """
+    if control not in ("steer+tilt", "steer", "none"):
+        raise ValueError(f"control: must be 'steer+tilt', 'steer' or 'none', got {control!r}")
+    mech = mechanism if mechanism is not None else MechanismParameters()
+    sim = Simulation(params, mode=mode, mechanism=mech)
+    sim.set_upright(UprightState(speed=speed, lean=lean))
+    joints, hold = MechanismJoints(sim), PlatformPoseController(mech, g=params.g)
+    controller = None
+    if control != "none":
+        controller = UnmannedRideController(sim, speed, heading, tilt=control == "steer+tilt")
+    every = 1 if sample is None else max(1, round(sample / sim.timestep))
+    rows: list[tuple[float, float, float, float, float]] = []
+    fell_at = None
+    for n in range(round(seconds / sim.timestep)):
+        if controller is not None:
+            controller(sim)
+        else:
+            joints.apply(hold.efforts(Pose(0.0, 0.0, 0.0), joints.positions(), joints.rates()))
+        sim.step()
+        if n % every == every - 1:
+            pose, _ = forward_kinematics(mech, Joints(*joints.positions()))
+            rows.append((sim.time, sim.lean(), sim.yaw_roll_pitch()[0], sim.forward_speed(), pose.u))
+            if abs(rows[-1][1]) > fall_lean:
+                fell_at = sim.time
+                break
+    t, leans, headings, speeds, shifts = (np.array(column) for column in zip(*rows, strict=True))
+    return UnmannedRide(t, leans, headings, speeds, shifts, fell_at)

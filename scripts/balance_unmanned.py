@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 from typing import Any
 
@@ -24,63 +23,34 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from bikesim.mechanism import Joints, MechanismParameters, Pose, forward_kinematics
+from bikesim.experiments import unmanned_ride
+from bikesim.mechanism import MechanismParameters
 from bikesim.parameters import CRESCENDO
 from bikesim.reference.linear import eigenvalues
 from bikesim.reference.unmanned import frozen_parameters
-from bikesim.sim import Simulation, UprightState
-from bikesim.unmanned import MechanismJoints, PlatformPoseController, UnmannedRideController
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEED, LEAN0, HEADING = 2.0, 0.05, 0.5
-FALLEN = math.radians(45.0)
 SAMPLE = 0.01  # [s]
 
 
 def ride(mode: str, control: str, seconds: float) -> dict[str, Any]:
-    """One run; ``control`` is "steer+tilt", "steer" or "none" (no pedal or steer torque;
-    the mechanism only holds the platform centred)."""
-    mechanism = MechanismParameters()
-    sim = Simulation(CRESCENDO, mode=mode, mechanism=mechanism)
-    sim.set_upright(UprightState(speed=SPEED, lean=LEAN0))
-    joints = MechanismJoints(sim)
-    hold = PlatformPoseController(mechanism, g=CRESCENDO.g)
-    controller = None
-    if control != "none":
-        controller = UnmannedRideController(sim, SPEED, HEADING, tilt=control == "steer+tilt")
-    every = round(SAMPLE / sim.timestep)
-    t, lean, heading, speed, shift = [], [], [], [], []
-    fell_at = None
-    for n in range(round(seconds / sim.timestep)):
-        if controller is not None:
-            controller(sim)
-        else:
-            joints.apply(hold.efforts(Pose(0.0, 0.0, 0.0), joints.positions(), joints.rates()))
-        sim.step()
-        if n % every == every - 1:
-            t.append(sim.time)
-            lean.append(sim.lean())
-            heading.append(sim.yaw_roll_pitch()[0])
-            speed.append(sim.forward_speed())
-            shift.append(forward_kinematics(mechanism, Joints(*joints.positions()))[0].u)
-            if abs(lean[-1]) > FALLEN:
-                fell_at = sim.time
-                break
-    ta, la, ha = np.array(t), np.array(lean), np.array(heading)
-    late = ta > 10.0
+    """One run (:func:`bikesim.experiments.unmanned_ride`) and its summary figures."""
+    r = unmanned_ride(control, seconds, mode=mode, speed=SPEED, lean=LEAN0, heading=HEADING, sample=SAMPLE)
+    late = r.t > 10.0
     return {
         "mode": mode,
         "control": control,
-        "t": t,
-        "lean": lean,
-        "heading": heading,
-        "speed": speed,
-        "shift": shift,
-        "fell_at_s": fell_at,
-        "upright_s": float(ta[-1]) if fell_at is None else fell_at,
-        "max_abs_lean_after_10s_rad": float(np.max(np.abs(la[late]))) if late.any() else None,
-        "final_heading_error_rad": float(HEADING - ha[-1]),
-        "max_abs_shift_m": float(np.max(np.abs(shift))),
+        "t": r.t.tolist(),
+        "lean": r.lean.tolist(),
+        "heading": r.heading.tolist(),
+        "speed": r.speed.tolist(),
+        "shift": r.shift.tolist(),
+        "fell_at_s": r.fell_at,
+        "upright_s": float(r.t[-1]) if r.fell_at is None else r.fell_at,
+        "max_abs_lean_after_10s_rad": float(np.max(np.abs(r.lean[late]))) if late.any() else None,
+        "final_heading_error_rad": float(HEADING - r.heading[-1]),
+        "max_abs_shift_m": float(np.max(np.abs(r.shift))),
     }
 
 
