@@ -54,6 +54,10 @@ Usage examples::
     bikesim rollout --policy lqr --task heading --target-speed 4 --steps 1000 --out lqr.npz \
         --video lqr.mp4
 
+    # a vehicle of the steering study (Feve & Huret 1998) coasting on a turn: the closed-form
+    # and the measured instant rotation centre, per-wheel slip and speeds (bikesim.vehicles.cli)
+    bikesim vehicle --kind car --steering parallel --steer 8 --speed 2 --json
+
 ``python -m bikesim`` is the same program.
 
 Speeds (``--speeds SPEC``) are a comma-separated list of numbers (``0,0.5,1``) or
@@ -95,7 +99,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from bikesim import __version__
 from bikesim.analysis import max_eigenvalue_error
-from bikesim.parameters import ParameterError, WhippleParameters, resolve_parameters
+from bikesim.mechanism import MechanismParameters
+from bikesim.parameters import ParameterError, WhippleParameters
 from bikesim.reference.linear import (
     INPUTS,
     STATES,
@@ -188,16 +193,22 @@ class NamedParameters:
 
     spec: str
     params: WhippleParameters
+    mechanism: MechanismParameters | None = None
+    """The tilt mechanism of an unmanned bicycle (``params`` is then its bicycle)."""
 
 
 def _params_arg(spec: str) -> NamedParameters:
+    from bikesim.unmanned_parameters import UnmannedParameters, resolve_any_parameters
+
     try:
-        params = resolve_parameters(spec)
+        params = resolve_any_parameters(spec)
     except ParameterError as exc:
         message = str(exc)
         # resolve_parameters names the option "params"; argparse already says "argument --params".
         message = message.removeprefix("params: ")
         raise argparse.ArgumentTypeError(message) from None
+    if isinstance(params, UnmannedParameters):
+        return NamedParameters(spec, params.bicycle, params.mechanism)
     return NamedParameters(spec, params)
 
 
@@ -392,7 +403,11 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     def add_command(
-        name: str, help_text: str, handler: Handler, default_params: str | None = None
+        name: str,
+        help_text: str,
+        handler: Handler,
+        default_params: str | None = None,
+        unmanned: bool = False,
     ) -> argparse.ArgumentParser:
         sub = commands.add_parser(name, help=help_text, description=help_text, allow_abbrev=False)
         sub.add_argument(
@@ -402,10 +417,16 @@ def build_parser() -> argparse.ArgumentParser:
             type=_params_arg,
             metavar="P",
             help="a preset (benchmark, crescendo) or a .toml/.json file with the 26 Meijaard (2007) symbols"
+            + (
+                "; or the unmanned bicycle: the preset unmanned, or a file with the tables bicycle "
+                "and mechanism (bikesim.unmanned_parameters)"
+                if unmanned
+                else ""
+            )
             + ("" if default_params is None else f"; default {default_params}"),
         )
         sub.add_argument("--json", action="store_true", help="print JSON instead of a table")
-        sub.set_defaults(handler=handler)
+        sub.set_defaults(handler=handler, accepts_unmanned=unmanned)
         return sub
 
     def add_mujoco_options(sub: argparse.ArgumentParser) -> None:
@@ -547,9 +568,11 @@ def build_parser() -> argparse.ArgumentParser:
     compare = add_command(
         "compare",
         "The regression report: the MuJoCo model against the nonlinear reference (eigenvalues, "
-        "critical speeds, trajectories, steady turns), each quantity with its tolerance; exit "
-        "status 1 when a tolerance is exceeded.",
+        "critical speeds, trajectories, steady turns; for the unmanned bicycle the mechanism on a "
+        "welded frame, the whole bicycle with the platform held and driven, static balance), each "
+        "quantity with its tolerance; exit status 1 when a tolerance is exceeded.",
         _cmd_compare,
+        unmanned=True,
     )
     compare.add_argument(
         "--mode",
@@ -566,9 +589,14 @@ def build_parser() -> argparse.ArgumentParser:
         "mujoco.rollout.",
         _cmd_rollout,
         default_params="benchmark",
+        unmanned=True,
     )
     rollout.add_argument(
-        "--env", default="bikesim/Bicycle-v0", metavar="ID", help="gymnasium id; default bikesim/Bicycle-v0"
+        "--env",
+        default=None,
+        metavar="ID",
+        help="gymnasium id; default bikesim/Bicycle-v0, or bikesim/UnmannedBicycle-v0 for an "
+        "unmanned --params",
     )
     rollout.add_argument(
         "--policy",
@@ -621,6 +649,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="step every episode with env.step (by default zero, random and file policies run on "
         "mujoco.rollout, with identical results)",
     )
+
+    from bikesim.vehicles.cli import add_vehicle_command  # the vehicles of issue #6; no mujoco import
+
+    add_vehicle_command(commands)
     return parser
 
 
@@ -1097,6 +1129,7 @@ def _value_label(x: object) -> str:
 
 def _cmd_compare(args: argparse.Namespace) -> CommandResult:
     from bikesim.compare import regression_report  # imports mujoco: only when needed
+    from bikesim.compare_unmanned import unmanned_regression_report
 
     named: NamedParameters = args.params
     modes: tuple[str, ...] = (args.mode,) if args.mode else MODES
@@ -1107,7 +1140,10 @@ def _cmd_compare(args: argparse.Namespace) -> CommandResult:
             if not args.json:
                 print(f"{PROG} compare: {mode} mode: {message}", file=sys.stderr, flush=True)
 
-        computed = regression_report(named.params, mode, progress=progress)
+        if named.mechanism is None:
+            computed = regression_report(named.params, mode, progress=progress)
+        else:
+            computed = unmanned_regression_report(named.params, named.mechanism, mode, progress=progress)
         report.append(
             (
                 mode,
@@ -1120,8 +1156,9 @@ def _cmd_compare(args: argparse.Namespace) -> CommandResult:
     failed = f"{len(all_rows) - passed} of {len(all_rows)} regression quantities exceed their tolerance"
     if args.json:
         return CommandResult(_dumps({"rows": all_rows, "passed": ok}), 0 if ok else 1)
+    model = "the unmanned bicycle's MuJoCo model" if named.mechanism else "the MuJoCo model"
     out = [
-        f"Regression: the MuJoCo model against the nonlinear reference; parameters {named.spec}",
+        f"Regression: {model} against the nonlinear reference; parameters {named.spec}",
         "error: absolute for lean and steer angles [rad], relative otherwise; trajectory rows: the "
         "largest error over the run, MuJoCo and reference at its end",
     ]
@@ -1157,14 +1194,22 @@ def _cmd_rollout(args: argparse.Namespace) -> str:
             f"argument --steps: --episodes {args.episodes} x --steps {args.steps} is more than "
             f"{MAX_ROLLOUT_STEPS} control steps"
         )
+    env_id = args.env or ("bikesim/Bicycle-v0" if named.mechanism is None else "bikesim/UnmannedBicycle-v0")
     env_kwargs: dict[str, Any] = {"params": named.spec}
+    if named.mechanism is not None:
+        if env_id == "bikesim/Bicycle-v0":
+            raise UsageError(
+                f"argument --env: {env_id} has no tilt mechanism; --params {named.spec} is an unmanned "
+                "bicycle (use bikesim/UnmannedBicycle-v0)"
+            )
+        env_kwargs = {"params": named.params, "mechanism": named.mechanism}
     for key in ("mode", "task", "target_speed"):
         if getattr(args, key) is not None:
             env_kwargs[key] = getattr(args, key)
     try:
         result = write_rollouts(
             args.out,
-            args.env,
+            env_id,
             env_kwargs,
             args.policy,
             args.episodes,
@@ -1248,6 +1293,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc), 2)
     except SystemExit as exc:  # --help and --version
         return exc.code if isinstance(exc.code, int) else 0
+    named = getattr(args, "params", None)
+    if isinstance(named, NamedParameters) and named.mechanism is not None and not args.accepts_unmanned:
+        return _fail(
+            f"argument --params: {named.spec!r} is an unmanned bicycle; {args.command} takes a plain "
+            "bicycle (the unmanned one is accepted by compare and rollout)",
+            2,
+        )
     try:
         result = args.handler(args)
     except (UsageError, ParameterError) as exc:

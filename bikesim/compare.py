@@ -21,16 +21,13 @@ from numpy.typing import NDArray
 from bikesim import names
 from bikesim.analysis import max_eigenvalue_error, relative_difference
 from bikesim.identify import identified_critical_speeds, identified_eigenvalues
-from bikesim.mechanism import MechanismParameters, Pose, inverse_kinematics
 from bikesim.model import ModelOptions
 from bikesim.parameters import WhippleParameters
 from bikesim.reference import critical_speeds, eigenvalues
 from bikesim.reference.simulate import ReferenceSimulator, Trajectory
 from bikesim.reference.steady_turn import SteadyTurn, SteadyTurnSolver
-from bikesim.reference.unmanned import static_balance_lean
 from bikesim.sim import Simulation
 from bikesim.states import UprightState
-from bikesim.unmanned import MechanismJoints
 
 FloatArray = NDArray[np.float64]
 
@@ -337,31 +334,3 @@ def regression_report(
 
 def _num(x: float | None) -> float:
     return float("nan") if x is None else float(x)
-
-
-def lateral_com_offset(sim: Simulation) -> float:
-    """Horizontal distance [m] of the total centre of mass to the right of the line through
-    the two wheel contacts: zero where gravity exerts no moment about that line."""
-    rear, front = sim.contact_points()
-    forward = (front - rear)[:2] / np.linalg.norm((front - rear)[:2])
-    right = np.array([forward[1], -forward[0]])  # MuJoCo's y points left
-    return float(right @ (sim.data.subtree_com[0][:2] - rear[:2]))
-
-
-def placed_unmanned(
-    params: WhippleParameters, mechanism: MechanismParameters, lean: float, pose: Pose
-) -> Simulation:
-    """The unmanned bicycle at rest, steer zero, leaning ``lean`` [rad], platform at ``pose``."""
-    sim = Simulation(params, mode="exact", mechanism=mechanism)
-    sim.set_upright(UprightState(speed=0.0, lean=lean))
-    MechanismJoints(sim).set_positions(inverse_kinematics(mechanism, pose).as_array())
-    return sim
-
-
-def static_balance_residual(
-    params: WhippleParameters, mechanism: MechanismParameters, pose: Pose
-) -> tuple[float, float]:
-    """The reference's balance lean φ* [rad] for a platform pose, and MuJoCo's lateral
-    centre-of-mass offset [m] at that lean (zero if the two agree)."""
-    lean = static_balance_lean(params, mechanism, pose)
-    return lean, lateral_com_offset(placed_unmanned(params, mechanism, lean, pose))

@@ -36,15 +36,20 @@ from bikesim.conventions import (
 from bikesim.parameters import ParameterError, WhippleParameters, fork_offset
 
 __all__ = [
+    "INTEGRATORS",
     "ModelOptions",
+    "add_floor",
+    "add_rolling_defaults",
     "bicycle_xml",
     "build_bicycle_spec",
     "build_scene_spec",
+    "format_vector",
+    "new_rolling_spec",
     "scene_xml",
     "write_assets",
 ]
 
-_INTEGRATORS = {
+INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
     "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
     "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
@@ -100,9 +105,9 @@ class ModelOptions:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise ParameterError(f"{name}: must be a finite number > 0, got {value!r}")
-        if self.integrator not in _INTEGRATORS:
+        if self.integrator not in INTEGRATORS:
             raise ParameterError(
-                f"integrator: must be one of {', '.join(_INTEGRATORS)}, got {self.integrator!r}"
+                f"integrator: must be one of {', '.join(INTEGRATORS)}, got {self.integrator!r}"
             )
         if self.solref_friction is not None and not (
             math.isfinite(self.solref_friction) and self.solref_friction >= 2 * self.timestep
@@ -129,22 +134,15 @@ def build_bicycle_spec(p: WhippleParameters, options: ModelOptions | None = None
     o = options or ModelOptions()
     if o.tyre_half_width >= 0.5 * min(p.rR, p.rF):
         raise ParameterError("tyre_half_width: must be < half the smaller wheel radius")
-    spec = mujoco.MjSpec()
-    spec.modelname = "bicycle"
-    spec.compiler.degree = False
-    spec.compiler.autolimits = True
-    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
-    opt = spec.option
-    opt.timestep = o.timestep
-    opt.integrator = _INTEGRATORS[o.integrator]
-    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-    opt.impratio = o.impratio
-    opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
-    opt.tolerance = o.solver_tolerance
-    opt.iterations = o.solver_iterations
-    opt.gravity = point_to_mujoco(0.0, 0.0, p.g)
-
-    _add_defaults(spec)
+    spec = new_rolling_spec(
+        "bicycle",
+        timestep=o.timestep,
+        integrator=o.integrator,
+        impratio=o.impratio,
+        tolerance=o.solver_tolerance,
+        iterations=o.solver_iterations,
+        gravity=point_to_mujoco(0.0, 0.0, p.g),
+    )
     _add_bodies(spec, p, o)
     for name, joint, limit in (
         (names.PEDAL, names.REAR_WHEEL_JOINT, o.pedal_torque_limit),
@@ -168,7 +166,40 @@ def build_scene_spec(p: WhippleParameters, options: ModelOptions | None = None) 
     return spec
 
 
-def _add_defaults(spec: mujoco.MjSpec) -> None:
+def new_rolling_spec(
+    name: str,
+    *,
+    timestep: float,
+    integrator: str,
+    impratio: float,
+    tolerance: float,
+    iterations: int,
+    gravity: np.ndarray,
+) -> mujoco.MjSpec:
+    """An empty spec with bikesim's compiler and solver settings for rolling contact (radians,
+    explicit inertials, elliptic cones, Newton) and :func:`add_rolling_defaults`; ``gravity``
+    in MuJoCo axes [m/s²]."""
+    spec = mujoco.MjSpec()
+    spec.modelname = name
+    spec.compiler.degree = False
+    spec.compiler.autolimits = True
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    opt = spec.option
+    opt.timestep = timestep
+    opt.integrator = INTEGRATORS[integrator]
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    opt.impratio = impratio
+    opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    opt.tolerance = tolerance
+    opt.iterations = iterations
+    opt.gravity = gravity
+    add_rolling_defaults(spec)
+    return spec
+
+
+def add_rolling_defaults(spec: mujoco.MjSpec) -> None:
+    """The defaults every bikesim vehicle shares: no collisions but the explicit tyre–floor
+    pairs, a ``visual`` class and a ``tyre`` class (ellipsoid, condim 3)."""
     main = spec.default
     main.geom.contype = 0  # no collisions except the explicit tyre–floor pairs
     main.geom.conaffinity = 0
@@ -305,20 +336,11 @@ def _capsule(
     )
 
 
-def add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> None:
-    """Add the floor, light, side camera and tyre–floor contact pairs to a bicycle spec."""
-    spec.modelname = "bicycle scene"
+def add_floor(spec: mujoco.MjSpec, name: str, light_height: float) -> mujoco.MjsBody:
+    """A checkered ground plane ``name`` (z = 0), head light and an overhead sun at
+    ``light_height`` [m]; returns the world body."""
     spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
     spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
-    spec.add_texture(
-        name="sky",
-        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
-        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
-        width=512,
-        height=512,
-        rgb1=[0.6, 0.75, 0.9],
-        rgb2=[0.1, 0.15, 0.25],
-    )
     spec.add_texture(
         name="grid",
         type=mujoco.mjtTexture.mjTEXTURE_2D,
@@ -330,10 +352,29 @@ def add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> Non
     )
     spec.add_material(name="grid", textures=["", "grid"], texrepeat=[1.0, 1.0], reflectance=0.1)
     world = spec.worldbody
-    world.add_geom(name=names.FLOOR, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05], material="grid")
+    world.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05], material="grid")
     world.add_light(
-        name="sun", pos=[0.0, 0.0, 6.0], dir=[0.0, 0.0, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
+        name="sun",
+        pos=[0.0, 0.0, light_height],
+        dir=[0.0, 0.0, -1.0],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
     )
+    return world
+
+
+def add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> None:
+    """Add the floor, light, side camera and tyre–floor contact pairs to a bicycle spec."""
+    spec.modelname = "bicycle scene"
+    spec.add_texture(
+        name="sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        width=512,
+        height=512,
+        rgb1=[0.6, 0.75, 0.9],
+        rgb2=[0.1, 0.15, 0.25],
+    )
+    world = add_floor(spec, names.FLOOR, light_height=6.0)
     world.add_camera(
         name=names.SIDE_CAMERA, pos=[0.5 * p.w, -4.0, 1.0], xyaxes=[1.0, 0.0, 0.0, 0.0, 0.2, 1.0]
     )
@@ -349,7 +390,7 @@ def add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> Non
         )
 
 
-def _fmt(values: object) -> str:
+def format_vector(values: object) -> str:
     """Shortest round-tripping text of a float vector ("0" for zeros)."""
     out = []
     for v in np.atleast_1d(np.asarray(values, dtype=float)):
@@ -373,33 +414,33 @@ def full_precision_xml(spec: mujoco.MjSpec) -> str:
     root = ET.fromstring(spec.to_xml())
     for body_el in root.iter("body"):
         body = spec.body(body_el.get("name"))
-        body_el.set("pos", _fmt(body.pos))
+        body_el.set("pos", format_vector(body.pos))
         inertial = body_el.find("inertial")
         if inertial is None and body.explicitinertial:
             inertial = ET.Element("inertial")
             body_el.insert(0, inertial)  # MJCF wants <inertial> before joints and geoms
         if inertial is not None:
             inertial.attrib.clear()
-            inertial.set("pos", _fmt(body.ipos))
-            inertial.set("mass", _fmt(body.mass))
+            inertial.set("pos", format_vector(body.ipos))
+            inertial.set("mass", format_vector(body.mass))
             if np.any(np.isnan(body.fullinertia)):
-                inertial.set("diaginertia", _fmt(body.inertia))
+                inertial.set("diaginertia", format_vector(body.inertia))
             else:
-                inertial.set("fullinertia", _fmt(body.fullinertia))
+                inertial.set("fullinertia", format_vector(body.fullinertia))
         for joint_el in body_el.findall("joint"):
             joint = spec.joint(joint_el.get("name"))
             if joint.type in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
-                joint_el.set("pos", _fmt(joint.pos))
-                joint_el.set("axis", _fmt(joint.axis))
+                joint_el.set("pos", format_vector(joint.pos))
+                joint_el.set("axis", format_vector(joint.axis))
                 if "range" in joint_el.attrib:
-                    joint_el.set("range", _fmt(joint.range))
+                    joint_el.set("range", format_vector(joint.range))
         for geom_el in body_el.findall("geom"):
             geom = spec.geom(geom_el.get("name"))
             if geom.type == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
-                geom_el.set("size", _fmt(geom.size))
+                geom_el.set("size", format_vector(geom.size))
     option = root.find("option")
     if option is not None:
-        option.set("gravity", _fmt(spec.option.gravity))
+        option.set("gravity", format_vector(spec.option.gravity))
     ET.indent(root, space="  ")
     return ET.tostring(root, encoding="unicode") + "\n"
 

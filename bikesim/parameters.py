@@ -262,6 +262,11 @@ PRESETS: dict[str, WhippleParameters] = {"benchmark": BENCHMARK, "crescendo": CR
 
 def load_parameters(path: str | Path) -> WhippleParameters:
     """Read a ``.toml`` or ``.json`` file whose keys are exactly the 26 symbols."""
+    return WhippleParameters.from_dict(read_parameter_file(path), source=Path(path).name)
+
+
+def read_parameter_file(path: str | Path) -> dict[str, Any]:
+    """The table of a ``.toml`` or ``.json`` parameter file (errors name the file and the rule)."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".toml", ".json"):
@@ -279,7 +284,9 @@ def load_parameters(path: str | Path) -> WhippleParameters:
             values = json.loads(text, object_pairs_hook=_unique_keys)
     except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
         raise ParameterError(f"{path.name}: not valid {suffix[1:].upper()} ({exc})") from None
-    return WhippleParameters.from_dict(values, source=path.name)
+    if not isinstance(values, dict):
+        raise ParameterError(f"{path.name}: must be a table of symbol = value, got {type(values).__name__}")
+    return values
 
 
 def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
@@ -294,14 +301,24 @@ def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
 
 def save_parameters(params: WhippleParameters, path: str | Path) -> None:
     """Write a ``.toml`` or ``.json`` file with the 26 symbols (round-trips exactly)."""
+    write_parameter_file(params.to_dict(), path)
+
+
+def write_parameter_file(values: Mapping[str, Any], path: str | Path) -> None:
+    """Write a table of numbers — flat, or of named sub-tables of numbers — as ``.toml`` or
+    ``.json`` (floats as their shortest round-tripping ``repr``, valid in both)."""
     path = Path(path)
-    values = params.to_dict()
     suffix = path.suffix.lower()
     if suffix == ".json":
         text = json.dumps(values, indent=2) + "\n"
     elif suffix == ".toml":
-        # A flat table of floats: repr() is the shortest round-tripping form and valid TOML.
-        text = "".join(f"{k} = {v!r}\n" for k, v in values.items())
+        flat = "".join(f"{k} = {v!r}\n" for k, v in values.items() if not isinstance(v, Mapping))
+        tables = [
+            f"[{name}]\n" + "".join(f"{k} = {v!r}\n" for k, v in table.items())
+            for name, table in values.items()
+            if isinstance(table, Mapping)
+        ]
+        text = "\n".join([flat, *tables] if flat else tables)
     else:
         raise ParameterError(f"{path.name}: parameter file must end in .toml or .json")
     path.write_text(text, encoding="utf-8")

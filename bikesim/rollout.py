@@ -8,7 +8,8 @@ control steps of ``bikesim/Bicycle-v0`` (or another id registered with a
 * ``PATH.with_suffix(".json")`` — the sidecar: versions of bikesim, MuJoCo, gymnasium,
   NumPy and Python, the env id, the keyword arguments given to ``gymnasium.make`` and
   the resolved settings (mode, task, target speed, timestep, frame skip, control step,
-  step limit), the parameter set (``WhippleParameters.to_dict()``), the policy, seed,
+  step limit), the parameter set (``WhippleParameters.to_dict()``; for the unmanned bicycle
+  also its ``mechanism``, else null), the policy, seed,
   episodes, steps, which episodes ran on which path, every array's shape, dtype, unit
   and meaning, and the creation time (UTC, ISO 8601);
 * optionally an ``.mp4`` of episode 0 (``video=``).
@@ -19,7 +20,8 @@ leaves no partial file (and keeps any older file of the same name intact).
 
 File format
 -----------
-N = episodes, T = steps, ``obs_dim`` = 9, ``nu`` = 2.  Episode ``i`` is reset with seed
+N = episodes, T = steps, ``obs_dim`` = 9, ``nu`` = 2 (``bikesim/UnmannedBicycle-v0``:
+13 and 3, the sidecar's ``observation_units`` name them).  Episode ``i`` is reset with seed
 ``seed + i``.  ``lengths[i]`` is the number of control steps it actually ran (≤ T; fewer
 when it terminated, or when the env's ``TimeLimit`` truncated it); every float array is
 NaN after the end (``times``/``observations`` from index ``lengths[i] + 1``, the others
@@ -93,6 +95,7 @@ machine 8 episodes × 500 steps took about the same time on both paths (1.7–1.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import datetime
 import hashlib
 import json
@@ -110,6 +113,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikesim import __version__
+from bikesim.parameters import WhippleParameters
 
 if TYPE_CHECKING:
     import gymnasium as gym
@@ -731,9 +735,8 @@ def _metadata(
     arrays: dict[str, np.ndarray],
     wall: float,
 ) -> dict[str, Any]:
-    from bikesim.env import OBSERVATION
-
     u = _bicycle(env)
+    mechanism = getattr(u, "mechanism", None)
     described: dict[str, Any] = {}
     for name, array in arrays.items():
         if name.startswith("info_"):
@@ -749,7 +752,7 @@ def _metadata(
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "versions": _versions(),
         "env_id": env_id,
-        "env_kwargs": env_kwargs,
+        "env_kwargs": {key: _jsonable(value) for key, value in env_kwargs.items()},
         "env": {
             "mode": u.sim.mode,
             "task": u.task.name,
@@ -763,6 +766,7 @@ def _metadata(
             "action_high": [float(x) for x in _action_bounds(u)[1]],
         },
         "params": u.params.to_dict(),
+        "mechanism": None if mechanism is None else dataclasses.asdict(mechanism),
         "policy": policy.describe(),
         "seed": seed,
         "seeds": f"seed + i for episode i = 0 .. {episodes - 1}",
@@ -771,12 +775,21 @@ def _metadata(
         "batched_episodes": sorted(run.batched),
         "stepped_episodes": sorted(run.stepped),
         "rollout_threads": run.nthread,
-        "observation_units": [{"name": name, "unit": unit} for name, unit, _, _ in OBSERVATION],
+        "observation_units": [{"name": name, "unit": unit} for name, unit, _, _ in u.observation_spec],
         "arrays": described,
         "padding": "NaN after an episode's end: times and observations from index lengths + 1, "
         "the other (N, T) arrays from index lengths",
         "wall_time_s": wall,
     }
+
+
+def _jsonable(value: Any) -> Any:
+    """An env option as the sidecar records it: parameter objects as their tables."""
+    if isinstance(value, WhippleParameters):
+        return value.to_dict()
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return dataclasses.asdict(value)
+    return value
 
 
 @contextlib.contextmanager

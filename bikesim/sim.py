@@ -59,6 +59,19 @@ _EXACT_INTEGRATORS = {
 _VX, _VY, _VZ, _WX, _WY, _WZ = range(6)
 
 
+def integration_state(model: mujoco.MjModel, data: mujoco.MjData) -> FloatArray:
+    """The complete integration state (``mjSTATE_INTEGRATION``) of ``data``."""
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.empty(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, state, spec)
+    return state
+
+
+def set_integration_state(model: mujoco.MjModel, data: mujoco.MjData, state: FloatArray) -> None:
+    """Restore an :func:`integration_state` (bit for bit)."""
+    mujoco.mj_setState(model, data, np.asarray(state, dtype=float), mujoco.mjtState.mjSTATE_INTEGRATION)
+
+
 class SimulationDiverged(RuntimeError):
     """The simulation produced a non-finite state or MuJoCo raised a warning."""
 
@@ -200,16 +213,11 @@ class Simulation:
     def get_state(self) -> FloatArray:
         """The complete integration state (``mjSTATE_INTEGRATION``: time, qpos, qvel, act,
         warm start, controls, applied forces) — restoring it continues bit for bit."""
-        spec = mujoco.mjtState.mjSTATE_INTEGRATION
-        state = np.empty(mujoco.mj_stateSize(self.model, spec))
-        mujoco.mj_getState(self.model, self.data, state, spec)
-        return state
+        return integration_state(self.model, self.data)
 
     def set_state(self, state: FloatArray) -> None:
         """Restore a state from :meth:`get_state`."""
-        mujoco.mj_setState(
-            self.model, self.data, np.asarray(state, dtype=float), mujoco.mjtState.mjSTATE_INTEGRATION
-        )
+        set_integration_state(self.model, self.data, state)
         self.forward()
 
     # -- initial conditions ---------------------------------------------------------

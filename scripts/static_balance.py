@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bikesim.compare import static_balance_residual
+from bikesim.compare_unmanned import static_balance_residual
 from bikesim.mechanism import MechanismParameters, Pose, in_workspace
 from bikesim.parameters import CRESCENDO
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+from bikesim.compare_unmanned import platform_pose_of
 from bikesim.mechanism import MechanismParameters, Pose, efforts_for_wrench, inverse_kinematics
 from bikesim.model_unmanned import (
     LOOP_CLOSURE,
@@ -41,18 +42,6 @@ def _loop_residual(m: mujoco.MjModel, d: mujoco.MjData) -> float:
     return float(np.linalg.norm(a1 - a2))
 
 
-def _platform_pose(m: mujoco.MjModel, d: mujoco.MjData) -> Pose:
-    """Platform pose in the mechanism plane from MuJoCo body poses (rear frame fixed)."""
-    rear, plat = m.body("rear_frame").id, m.body(PLATFORM).id
-    R_rear = d.xmat[rear].reshape(3, 3)
-    R = R_rear.T @ d.xmat[plat].reshape(3, 3)
-    left = R_rear.T @ (d.xpos[plat] - d.xpos[rear])  # P₁ in rear frame axes
-    centre = left + R @ np.array([0.0, -MECH.a / 2, 0.0])
-    mount = np.array([MECH.mount_x, 0.0, MECH.mount_height - CRESCENDO.rR])
-    rel = centre - mount
-    return Pose(u=float(-rel[1]), w=float(rel[2] - MECH.nominal_height), B=math.atan2(R[2, 1], R[1, 1]))
-
-
 def test_structure() -> None:
     m, _ = _model(fixed=False)
     assert (m.nq, m.nv, m.nu, m.neq) == (10 + 5, 9 + 5, 2 + 4, 1)
@@ -77,7 +66,7 @@ def test_static_poses_close_the_loop_and_match_the_kinematics(pose: Pose) -> Non
     m, d = _model()
     _set_pose(m, d, pose)
     assert _loop_residual(m, d) < 1e-8
-    got = _platform_pose(m, d)
+    got = platform_pose_of(m, d, CRESCENDO, MECH)
     assert (got.u, got.w, got.B) == pytest.approx((pose.u, pose.w, pose.B), abs=1e-12)
 
 

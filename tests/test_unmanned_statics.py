@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from bikesim.compare import lateral_com_offset, placed_unmanned, static_balance_residual
+from bikesim.compare_unmanned import lateral_com_offset, placed_unmanned, static_balance_residual
 from bikesim.mechanism import MechanismParameters, Pose, inverse_kinematics
 from bikesim.parameters import CRESCENDO
 from bikesim.reference.unmanned import (

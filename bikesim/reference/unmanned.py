@@ -26,8 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from bikesim.mechanism import MechanismParameters, Pose, inverse_kinematics, platform_joints
+from bikesim.mechanism import MechanismParameters, Pose, inverse_kinematics
 from bikesim.parameters import WhippleParameters
+from bikesim.reference.mechanism_dynamics import MECHANISM_BODIES, MechanismKinematics
 
 FloatArray = NDArray[np.float64]
 
@@ -42,32 +43,15 @@ class PointMass:
 
 
 def mechanism_masses(m: MechanismParameters, pose: Pose) -> list[PointMass]:
-    """The six mechanism bodies (branch bars, platform, load) at a platform pose, upright bicycle."""
-    joints = inverse_kinematics(m, pose)
+    """The six mechanism bodies (branch bars, platform, load) at a platform pose, upright
+    bicycle (positions from :class:`~bikesim.reference.mechanism_dynamics.MechanismKinematics`)."""
+    k = MechanismKinematics(m)
+    com = k.bodies(k.coordinates(pose), np.zeros(7)).com
     mount = np.array([m.mount_x, 0.0, -m.mount_height])
-
-    def paper(planar: FloatArray) -> FloatArray:
-        return mount + np.array([0.0, planar[0], -planar[1]])
-
-    bodies = []
-    bases = (np.array([-m.b / 2, 0.0]), np.array([m.b / 2, 0.0]))
-    directions = (
-        np.array([math.cos(joints.psi1), math.sin(joints.psi1)]),
-        np.array([-math.cos(joints.psi2), math.sin(joints.psi2)]),
-    )
-    for i, (base, direction, delta) in enumerate(
-        zip(bases, directions, (joints.delta1, joints.delta2), strict=True), start=1
-    ):
-        # The lower bar (length L/2) turns at the base; the upper bar slides by δ along it.
-        bodies.append(PointMass(f"branch{i}_lower", m.m_lower, paper(base + m.L / 4 * direction)))
-        upper = base + (0.75 * m.L + delta) * direction
-        bodies.append(PointMass(f"branch{i}_upper", m.m_upper, paper(upper)))
-    p1, p2 = platform_joints(m, pose)
-    centre = 0.5 * (p1 + p2)
-    normal = np.array([math.sin(pose.B), math.cos(pose.B)])  # up from the platform line
-    bodies.append(PointMass("platform", m.m_platform, paper(centre)))
-    bodies.append(PointMass("load", m.m_load, paper(centre + m.load_height * normal)))
-    return bodies
+    return [
+        PointMass(name, float(mass), mount + np.array([0.0, c[0], -c[1]]))
+        for name, mass, c in zip(MECHANISM_BODIES, k.masses, com, strict=True)
+    ]
 
 
 def bicycle_masses(p: WhippleParameters) -> list[PointMass]:
@@ -197,18 +181,12 @@ def standstill_lean_model(p: WhippleParameters, m: MechanismParameters) -> Stand
 
 def _own_inertia_tensors(m: MechanismParameters, pose: Pose) -> dict[str, FloatArray]:
     """Each mechanism body's inertia tensor about its centre, paper axes [kg m²]."""
-    j = inverse_kinematics(m, pose)
+    k = MechanismKinematics(m)
+    axes = k.bodies(k.coordinates(pose), np.zeros(7)).axis
     tensors: dict[str, FloatArray] = {}
-    for i, psi, sign in ((1, j.psi1, 1.0), (2, j.psi2, -1.0)):
-        d = np.array([0.0, sign * math.cos(psi), -math.sin(psi)])  # along the branch, paper axes
-        for part, mass in (("lower", m.m_lower), ("upper", m.m_upper)):
-            across, _, along = m.bar_inertia(mass)
-            tensors[f"branch{i}_{part}"] = across * np.eye(3) + (along - across) * np.outer(d, d)
-    c, s = math.cos(pose.B), math.sin(pose.B)
-    along_platform = np.array([0.0, c, s])  # the platform line, rotated by B (right end down)
-    across, along = m.platform_inertia
-    tensors["platform"] = across * np.eye(3) + (along - across) * np.outer(along_platform, along_platform)
-    tensors["load"] = m.load_inertia * np.eye(3)
+    for name, alpha, beta, (a_p, a_q) in zip(MECHANISM_BODIES, k.alpha, k.beta, axes, strict=True):
+        a = np.array([0.0, a_p, -a_q])  # the body's symmetry axis, paper axes
+        tensors[name] = alpha * np.eye(3) + beta * np.outer(a, a)
     return tensors
 
 

@@ -1,0 +1,338 @@
+"""The whole unmanned bicycle as a constrained multibody: the nonlinear Whipple model of
+:mod:`bikesim.reference.nonlinear` with the six bodies of the tilt mechanism riding on its
+rear frame (Liu, Jia & Han 2009, §III; the seed's 16 generalized coordinates).
+
+Coordinates (18): the seed's sixteen — the rear frame pose (X, Y, Z, ψ, φ, θ), steer δ,
+wheel angles θ_R, θ_F, the mechanism's ψ₁, ψ₂, δ₁, δ₂, u, w, B — followed by the two
+contact angles α_R, α_F of :mod:`bikesim.reference.nonlinear` (algebraic, no inertia)::
+
+    q = [X, Y, Z, ψ, φ, θ, δ, θ_R, θ_F, ψ₁, ψ₂, δ₁, δ₂, u, w, B, α_R, α_F]
+
+Constraints (12): the eight wheel–ground constraints of the bicycle (seed eqs. 8, 15–17)
+and the four loop closures of the mechanism (:mod:`bikesim.reference.mechanism_dynamics`).
+Six degrees of freedom; the independent speeds are (φ̇, δ̇, θ̇_R, u̇, ẇ, Ḃ).
+
+Dynamics (seed eq. 47, Lagrange's equations with multipliers), with the multipliers
+eliminated as in the bicycle model: ``T (M q̈ + h − G − Q) = 0`` and ``B q̈ = −γ``, T the
+transpose of the independent-speed map.  A mechanism body k, at ρ_k(q_m) in the rear frame
+(paper axes, origin at the rear wheel centre; the mechanism plane's p is the frame's y and
+its q is −z at the mounting point), moves with::
+
+    v_k = v_c + ω_B × R ρ_k + R ρ̇_k,             ω_k = ω_B − θ̇_k R e_x,
+    a_k = ... + α_B × R ρ_k + ω_B × (ω_B × R ρ_k) + 2 ω_B × R ρ̇_k + R ρ̈_k,
+
+(θ_k its planar rotation, counter-clockwise in (p, q), i.e. about −x), so its Jacobians in
+the 16 physical coordinates follow from the rear frame's and from the planar ones.  The
+efforts τ_ψ₁, τ_ψ₂, F_δ₁, F_δ₂ are the generalized forces of ψ₁, ψ₂, δ₁, δ₂; their
+reactions on the rear frame are implied by the relative coordinates, so the only thing
+tilting the bicycle is the mechanism itself.
+
+No mujoco here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from bikesim.mechanism import MechanismParameters, Pose
+from bikesim.parameters import WhippleParameters
+from bikesim.reference.mechanism_dynamics import MechanismKinematics
+from bikesim.reference.nonlinear import Pose as BicyclePose
+from bikesim.reference.nonlinear import Torques, WhippleModel, _cross
+from bikesim.states import UprightState
+
+FloatArray = NDArray[np.float64]
+
+#: The eighteen coordinates, in order (the seed's sixteen, then the two contact angles).
+COORDINATES = (
+    "X", "Y", "Z", "psi", "phi", "theta", "delta", "thetaR", "thetaF",
+    "psi1", "psi2", "delta1", "delta2", "u", "w", "B", "alphaR", "alphaF",
+)  # fmt: skip
+(X, Y, Z, PSI, PHI, THETA, DELTA, THETA_R, THETA_F) = range(9)
+MECHANISM = slice(9, 16)
+ALPHA_R, ALPHA_F = 16, 17
+#: Where the bicycle model's 11 coordinates sit among the 18.
+BICYCLE = (0, 1, 2, 3, 4, 5, 6, 7, 8, ALPHA_R, ALPHA_F)
+INDEPENDENT_SPEEDS = (PHI, DELTA, THETA_R, 13, 14, 15)
+DEPENDENT_SPEEDS = tuple(i for i in range(18) if i not in INDEPENDENT_SPEEDS)
+#: Integrated coordinates: the bicycle's seven independent ones and the platform pose.
+INDEPENDENT_COORDINATES = (X, Y, PSI, PHI, DELTA, THETA_R, THETA_F, 13, 14, 15)
+
+#: Planar (p, q) → rear frame (paper axes): p along y, q along −z.
+_PLANE = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, -1.0]])
+
+
+def _skew(a: FloatArray) -> FloatArray:
+    x, y, z = a.tolist()
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+class UnmannedBicycleModel:
+    """The constrained unmanned bicycle for one bicycle and one mechanism (numeric, no mujoco)."""
+
+    def __init__(self, p: WhippleParameters, m: MechanismParameters) -> None:
+        self.p, self.m = p, m
+        self.bicycle = WhippleModel(p)
+        self.mechanism = MechanismKinematics(m)
+        self.mount = np.array([m.mount_x, 0.0, -(m.mount_height - p.rR)])
+
+    def complete(self, q: FloatArray, theta_guess: float | None = None) -> FloatArray:
+        """All 18 coordinates from the independent ones (Z, θ, α_R, α_F from the wheel
+        constraints; ψ₁, ψ₂, δ₁, δ₂ from the platform pose by inverse kinematics)."""
+        q = np.array(q, dtype=float)
+        bicycle = self.bicycle.complete(q[list(BICYCLE)], theta_guess)
+        q[list(BICYCLE)] = bicycle
+        q[MECHANISM] = self.mechanism.coordinates(Pose(float(q[13]), float(q[14]), float(q[15])))
+        return q
+
+    def constraint_jacobian(self, q: FloatArray) -> tuple[FloatArray, BicyclePose]:
+        """The 12×18 constraint Jacobian and the bicycle's Pose (for reuse)."""
+        pose = self.bicycle.pose(q[list(BICYCLE)])
+        out = np.zeros((12, 18))
+        out[:8, list(BICYCLE)] = self.bicycle.constraint_jacobian(pose)
+        out[8:, MECHANISM] = self.mechanism.closure_jacobian(q[MECHANISM])
+        return out, pose
+
+    def speed_map(self, B: FloatArray) -> FloatArray:
+        """Tᵀ (18×6): q̇ = Tᵀ u for u = (φ̇, δ̇, θ̇_R, u̇, ẇ, Ḃ)."""
+        Tt = np.zeros((18, 6))
+        Tt[list(INDEPENDENT_SPEEDS), :] = np.eye(6)
+        Tt[list(DEPENDENT_SPEEDS), :] = -np.linalg.solve(B[:, DEPENDENT_SPEEDS], B[:, INDEPENDENT_SPEEDS])
+        return Tt
+
+    def mass_and_forces(
+        self, q: FloatArray, qd: FloatArray, pose: BicyclePose | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """M (16×16), velocity-product forces h, gravity forces G (16,) and the constraint
+        bias γ (12,) (B q̈ = −γ)."""
+        bike = self.bicycle
+        qb, qdb = q[list(BICYCLE)], qd[list(BICYCLE)]
+        bpose = bike.pose(qb) if pose is None else pose
+        motion = bike.motion(bpose, qdb)
+        M9, h9, G9 = bike.mass_and_bias(bpose, motion)
+        M, h, G = np.zeros((16, 16)), np.zeros(16), np.zeros(16)
+        M[:9, :9], h[:9], G[:9] = M9, h9, G9
+
+        k = self.mechanism
+        qm, qdm = q[MECHANISM], qd[MECHANISM]
+        bodies = k.bodies(qm, qdm)
+        R = bpose.R[0]
+        Jw_B = bpose.Jw[0]
+        w_B, al_B = motion.omega[0], motion.alpha_bias[0]
+        n_x = R[:, 0]
+        RE = R @ _PLANE
+        rho = self.mount + bodies.com @ _PLANE.T  # (6, 3) in the rear frame
+        r = rho @ R.T  # (6, 3) world directions from the rear wheel centre
+        rates = k.rotation_rates @ qdm  # θ̇_k
+        for i in range(6):
+            Jv = np.zeros((3, 16))
+            Jv[:, 0:3] = np.eye(3)
+            Jv[:, :9] -= _skew(r[i]) @ Jw_B
+            Jv[:, 9:16] = RE @ bodies.jacobian[i]
+            Jw = np.zeros((3, 16))
+            Jw[:, :9] = Jw_B
+            Jw[:, 9:16] = -np.outer(n_x, k.rotation_rates[i])
+            rho_dot = RE @ (bodies.jacobian[i] @ qdm)
+            a_bias = (
+                _cross(al_B, r[i])
+                + _cross(w_B, _cross(w_B, r[i]))
+                + 2.0 * _cross(w_B, rho_dot)
+                + RE @ bodies.bias[i]
+            )
+            omega = w_B - rates[i] * n_x
+            alpha_bias = al_B - rates[i] * _cross(w_B, n_x)
+            a3 = RE @ bodies.axis[i]
+            inertia = k.alpha[i] * np.eye(3) + k.beta[i] * np.outer(a3, a3)
+            mass = k.masses[i]
+            M += mass * Jv.T @ Jv + Jw.T @ inertia @ Jw
+            h += mass * Jv.T @ a_bias + Jw.T @ (inertia @ alpha_bias + _cross(omega, inertia @ omega))
+            G += self.p.g * mass * Jv[2]
+        gamma = np.concatenate([bike.constraint_bias(bpose, motion, qdb), k.closure_bias(qm, qdm)])
+        return M, h, G, gamma
+
+    def accelerations(
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        torques: Torques | None = None,
+        efforts: FloatArray | None = None,
+    ) -> FloatArray:
+        """q̈ (18) under bicycle ``torques`` and mechanism ``efforts`` (τ_ψ₁, τ_ψ₂, F_δ₁, F_δ₂)."""
+        B, pose = self.constraint_jacobian(q)
+        return self._solve(q, qd, B, self.speed_map(B), pose, torques, efforts)
+
+    def _solve(
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        B: FloatArray,
+        Tt: FloatArray,
+        pose: BicyclePose,
+        torques: Torques | None,
+        efforts: FloatArray | None,
+    ) -> FloatArray:
+        t = torques or Torques()
+        M, h, G, gamma = self.mass_and_forces(q, qd, pose)
+        force = G - h
+        force[PHI] += t.lean
+        force[DELTA] += t.steer
+        force[THETA_R] += t.pedal
+        if efforts is not None:
+            force[9:13] += efforts
+        T16 = Tt[:16].T
+        A = np.zeros((18, 18))
+        A[:12] = B
+        A[12:, :16] = T16 @ M
+        return np.linalg.solve(A, np.concatenate([-gamma, T16 @ force]))
+
+    def state_derivative(
+        self,
+        q: FloatArray,
+        u: FloatArray,
+        torques: Torques | None = None,
+        efforts: FloatArray | None = None,
+    ) -> tuple[FloatArray, FloatArray]:
+        """(q̇, q̈) at a completed configuration q and independent speeds u (6)."""
+        B, pose = self.constraint_jacobian(q)
+        Tt = self.speed_map(B)
+        qd = Tt @ np.asarray(u, dtype=float)
+        return qd, self._solve(q, qd, B, Tt, pose, torques, efforts)
+
+    def energy(self, q: FloatArray, qd: FloatArray) -> tuple[float, float]:
+        """(kinetic, potential) energy [J]; potential zero at the ground, z down."""
+        M, _, _, _ = self.mass_and_forces(q, qd)
+        bike_pose = self.bicycle.pose(q[list(BICYCLE)])
+        R, c = bike_pose.R[0], q[0:3]
+        com = self.mechanism.bodies(q[MECHANISM], qd[MECHANISM]).com
+        z = c[2] + ((self.mount + com @ _PLANE.T) @ R.T)[:, 2]
+        _, potential_bicycle = self.bicycle.energy(q[list(BICYCLE)], qd[list(BICYCLE)])
+        potential = potential_bicycle - self.p.g * float(self.mechanism.masses @ z)
+        return 0.5 * float(qd[:16] @ M @ qd[:16]), potential
+
+
+#: A sampled controller: (t, q (18), q̇ (18)) → (bicycle torques, mechanism efforts (4,)).
+Control = Callable[[float, FloatArray, FloatArray], tuple[Torques, FloatArray]]
+
+
+@dataclass(frozen=True)
+class UnmannedTrajectory:
+    """A reference trajectory of the unmanned bicycle sampled at ``t``."""
+
+    t: FloatArray
+    q: FloatArray
+    """(n, 18) coordinates (COORDINATES)."""
+    qd: FloatArray
+    energy: FloatArray
+    """Kinetic + potential [J]."""
+    constraint_residual: FloatArray
+    """max |B q̇| [m/s] and loop closure |Φ| [m] at each sample (the larger)."""
+
+    @property
+    def lean(self) -> FloatArray:
+        return self.q[:, PHI]
+
+    @property
+    def steer(self) -> FloatArray:
+        return self.q[:, DELTA]
+
+    @property
+    def platform(self) -> FloatArray:
+        """(n, 3) platform pose (u, w, B)."""
+        return self.q[:, 13:16]
+
+
+class UnmannedReferenceSimulator:
+    """Integrates the unmanned bicycle under a controller sampled every ``period`` s (a
+    zero-order hold, as a digital controller acting on the MuJoCo model does)."""
+
+    def __init__(
+        self, p: WhippleParameters, m: MechanismParameters, rtol: float = 1e-10, atol: float = 1e-12
+    ) -> None:
+        self.model = UnmannedBicycleModel(p, m)
+        self.rtol, self.atol = rtol, atol
+        self._theta = 0.0
+
+    def configuration(self, x: FloatArray) -> FloatArray:
+        q = np.zeros(18)
+        q[list(INDEPENDENT_COORDINATES)] = x[:10]
+        q = self.model.complete(q, theta_guess=self._theta)
+        self._theta = float(q[THETA])
+        return q
+
+    def initial(self, s: UprightState, pose: Pose) -> FloatArray:
+        """Integrator state of an upright state with the platform at rest (relative to the
+        frame) at ``pose``."""
+        x = np.zeros(16)
+        idx = list(INDEPENDENT_COORDINATES)
+        x[idx.index(PSI)], x[idx.index(PHI)], x[idx.index(DELTA)] = s.yaw, s.lean, s.steer
+        x[7:10] = pose.u, pose.w, pose.B
+        x[10:13] = s.lean_rate, s.steer_rate, -s.speed / self.model.p.rR
+        return x
+
+    def state(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
+        q = self.configuration(x)
+        B, _ = self.model.constraint_jacobian(q)
+        return q, self.model.speed_map(B) @ x[10:]
+
+    def run(
+        self,
+        initial: UprightState,
+        pose: Pose,
+        control: Control,
+        duration: float,
+        period: float,
+        sample: float = 0.01,
+    ) -> UnmannedTrajectory:
+        """Integrate for ``duration`` s; ``control`` is evaluated at t = 0, period, 2 period, …
+        and held in between; samples every ``sample`` s (a multiple of ``period``)."""
+        every = round(sample / period)
+        if every < 1 or not math.isclose(every * period, sample, rel_tol=1e-9):
+            raise ValueError(f"sample: must be a multiple of period = {period!r} s, got {sample!r}")
+        model, idx = self.model, list(INDEPENDENT_COORDINATES)
+        x = self.initial(initial, pose)
+        self._theta = 0.0
+        xs = [x]
+        steps = round(duration / period)
+        for n in range(steps):
+            q, qd = self.state(x)
+            torques, efforts = control(n * period, q, qd)
+
+            def f(
+                _t: float, y: FloatArray, torques: Torques = torques, efforts: FloatArray = efforts
+            ) -> FloatArray:
+                qy = self.configuration(y)
+                qdy, qdd = model.state_derivative(qy, y[10:], torques, efforts)
+                return np.concatenate([qdy[idx], qdd[list(INDEPENDENT_SPEEDS)]])
+
+            sol = solve_ivp(f, (0.0, period), x, method="DOP853", rtol=self.rtol, atol=self.atol)
+            if sol.status < 0:
+                raise RuntimeError(f"reference integration failed: {sol.message}")
+            x = sol.y[:, -1]
+            if (n + 1) % every == 0:
+                xs.append(x)
+        states = [self.state(xi) for xi in xs]
+        q_arr = np.array([s[0] for s in states])
+        qd_arr = np.array([s[1] for s in states])
+        energy = np.array([sum(model.energy(q, qd)) for q, qd in states])
+        residual = []
+        for q, qd in states:
+            B, _ = model.constraint_jacobian(q)
+            residual.append(
+                max(
+                    float(np.max(np.abs(B @ qd))),
+                    float(np.max(np.abs(model.mechanism.closure(q[MECHANISM])))),
+                )
+            )
+        return UnmannedTrajectory(
+            t=np.arange(len(xs), dtype=float) * sample,
+            q=q_arr,
+            qd=qd_arr,
+            energy=energy,
+            constraint_residual=np.array(residual),
+        )
