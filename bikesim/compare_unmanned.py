@@ -33,6 +33,7 @@ from bikesim.mechanism import MechanismParameters, Pose, forward_kinematics, inv
 from bikesim.model import ModelOptions
 from bikesim.model_unmanned import (
     DELTA_JOINTS,
+    LOOP_CLOSURE,
     MECHANISM_ACTUATORS,
     PLATFORM,
     PSI_JOINTS,
@@ -123,6 +124,29 @@ def platform_pose_of(
     return Pose(u=float(-rel[1]), w=float(rel[2] - m.nominal_height), B=math.atan2(R[2, 1], R[1, 1]))
 
 
+def loop_closure_residual(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+    """Distance [m] between the two anchors of the ``loop_closure`` connect (platform joint P₂
+    on the platform and on branch 2), from ``data``'s body poses."""
+    eq = model.eq(LOOP_CLOSURE).id
+    b1, b2 = model.eq_obj1id[eq], model.eq_obj2id[eq]
+    a1 = data.xpos[b1] + data.xmat[b1].reshape(3, 3) @ model.eq_data[eq][0:3]
+    a2 = data.xpos[b2] + data.xmat[b2].reshape(3, 3) @ model.eq_data[eq][3:6]
+    return float(np.linalg.norm(a1 - a2))
+
+
+def static_pose_check(params: WhippleParameters, m: MechanismParameters, pose: Pose) -> tuple[float, float]:
+    """The mechanism placed at ``pose`` by the inverse kinematics on the welded frame: (max
+    |MuJoCo platform pose − pose| over u, w, B, loop-closure residual [m])."""
+    model = build_unmanned_spec(params, m, fixed_frame=True).compile()
+    data = mujoco.MjData(model)
+    for name, value in joint_positions(m, inverse_kinematics(m, pose), pose.B).items():
+        data.qpos[model.joint(name).qposadr[0]] = value
+    mujoco.mj_forward(model, data)
+    got = platform_pose_of(model, data, params, m)
+    error = max(abs(got.u - pose.u), abs(got.w - pose.w), abs(got.B - pose.B))
+    return error, loop_closure_residual(model, data)
+
+
 @dataclass(frozen=True)
 class WeldedComparison:
     """Platform trajectories on a welded frame, sampled at ``t``; poses (n, 3) = (u, w, B)."""
@@ -166,7 +190,6 @@ def compare_welded(
     servo = _servo(m, params.g, motion)
     per = round(period / model.opt.timestep)
     every = round(sample / period)
-    eq = model.eq("loop_closure").id
     poses, loop = [platform_pose_of(model, data, params, m)], 0.0
     for n in range(round(duration / period)):
         data.ctrl[act] = servo(n * period, data.qpos[qadr] + offset, data.qvel[vadr])
@@ -176,8 +199,7 @@ def compare_welded(
         if (n + 1) % every == 0:
             mujoco.mj_forward(model, data)
             poses.append(platform_pose_of(model, data, params, m))
-            rows = (data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (data.efc_id == eq)
-            loop = max(loop, float(np.linalg.norm(data.efc_pos[rows])))
+            loop = max(loop, loop_closure_residual(model, data))
     reference = FixedBaseMechanism(m, params.g).simulate(
         start, lambda t, q, qd: servo(t, q[:4], qd[:4]), duration, sample=sample, period=period
     )
@@ -198,6 +220,8 @@ class RideComparison:
     steer_mujoco: FloatArray
     platform_mujoco: FloatArray
     reference: UnmannedTrajectory
+    loop_residual: float
+    """max MuJoCo loop-closure residual over the run [m]."""
 
     @property
     def lean_error(self) -> float:
@@ -236,6 +260,7 @@ def compare_ride(
     per = round(period / sim.timestep)
     every = round(sample / period)
     lean, steer, platform = [sim.lean()], [sim.steer()], [_joint_pose(m, joints)]
+    loop = loop_closure_residual(sim.model, sim.data)
     for n in range(round(duration / period)):
         joints.apply(servo(n * period, joints.positions(), joints.rates()))
         sim.step(per)
@@ -244,6 +269,7 @@ def compare_ride(
             lean.append(sim.lean())
             steer.append(sim.steer())
             platform.append(_joint_pose(m, joints))
+            loop = max(loop, loop_closure_residual(sim.model, sim.data))
 
     def control(t: float, q: FloatArray, qd: FloatArray) -> tuple[Torques, FloatArray]:
         return Torques(), servo(t, q[MECHANISM][:4], qd[MECHANISM][:4])
@@ -255,6 +281,7 @@ def compare_ride(
         steer_mujoco=np.array(steer),
         platform_mujoco=np.array(platform),
         reference=reference,
+        loop_residual=loop,
     )
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from bikesim import names
@@ -14,7 +15,9 @@ from bikesim.model import ModelOptions
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.unmanned import frozen_parameters
 from bikesim.sim import Simulation
+from bikesim.states import UprightState
 from bikesim.unmanned import MechanismJoints, TiltTorqueController
+from bikesim.unmanned import lock_steer as lock_steer_joint
 
 #: The bicycle's observations, then the platform's.
 UNMANNED_OBSERVATION = (
@@ -67,12 +70,32 @@ class UnmannedBicycleEnv(BicycleEnv):
 
     ## Arguments
 
-    Those of ``Bicycle-v0`` (``params`` defaults to ``"crescendo"``), plus ``mechanism``
-    (:class:`MechanismParameters`, default the documented prototype).
+    Those of ``Bicycle-v0`` (``params`` defaults to ``"crescendo"``), plus
+
+    | Argument               | Default   | Meaning                                                  |
+    |------------------------|-----------|----------------------------------------------------------|
+    | ``mechanism``          | prototype | :class:`MechanismParameters`                             |
+    | ``lock_steer``         | False     | hold the steer at zero; the steer action is ignored     |
+    | ``initial_lean_range`` | None      | [rad]; start from a uniform lean in ± this (see below)   |
+
+    ``lock_steer=True`` stiffens the steer joint into a lock (:func:`bikesim.unmanned.lock_steer`:
+    its ``STEER_LOCK_STIFFNESS`` = 2·10⁴ N m/rad and ``STEER_LOCK_DAMPING`` = 200 N m s/rad
+    towards δ = 0, MuJoCo joint stiffness and damping, the damper integrated
+    implicitly; ≈ 45 Hz on the front assembly's 0.25 kg m² about the steer axis), with the
+    steer torque set to zero (the ignored steer action still counts in the ``effort`` reward
+    term); in the standstill runs the steer stays within 2e-4 rad of zero.
+
+    With ``initial_lean_range=a`` the episode starts at exactly ``initial_speed`` (default the
+    target speed), steer zero, zero rates and a lean drawn uniformly from [−a, a] (the other
+    reset noise off).  Together with ``target_speed=0`` they pose the standstill task of issue #5
+    (balance at rest, steer locked, by the tilt torque alone; see
+    :class:`bikesim.unmanned.StandstillTiltController`).  From rest the tilt torque can
+    recover a lean only below :meth:`bikesim.unmanned.StandstillTiltModel.recoverable_lean`
+    (≈ 4.0 mrad for the default mechanism).
 
     ## Version History
 
-    * v0: initial version.
+    * v0: initial version; ``lock_steer`` and ``initial_lean_range`` added (defaults unchanged).
     """
 
     #: Centring of the platform rotation under the tilt torque [N m/rad], [N m s/rad]: a zero
@@ -87,11 +110,28 @@ class UnmannedBicycleEnv(BicycleEnv):
         self,
         params: WhippleParameters | str = "crescendo",
         mechanism: MechanismParameters | None = None,
+        lock_steer: bool = False,
+        initial_lean_range: float | None = None,
         **kwargs: Any,
     ) -> None:
         self.mechanism = mechanism if mechanism is not None else MechanismParameters()
+        if not isinstance(lock_steer, bool):
+            raise ValueError(f"lock_steer: must be True or False, got {lock_steer!r}")
         super().__init__(params=params, **kwargs)
-        self._init_kwargs["mechanism"] = self.mechanism
+        if initial_lean_range is not None and not (
+            isinstance(initial_lean_range, int | float)
+            and not isinstance(initial_lean_range, bool)
+            and 0.0 <= initial_lean_range < self.fall_lean
+        ):
+            raise ValueError(
+                f"initial_lean_range: must be None or a number in [0, fall_lean = {self.fall_lean:g}), "
+                f"got {initial_lean_range!r}"
+            )
+        self._init_kwargs.update(
+            mechanism=self.mechanism, lock_steer=lock_steer, initial_lean_range=initial_lean_range
+        )
+        self.lock_steer = lock_steer
+        self.initial_lean_range = None if initial_lean_range is None else float(initial_lean_range)
         self.joints = MechanismJoints(self.sim)
         self.tilt = TiltTorqueController(
             self.mechanism,
@@ -102,6 +142,18 @@ class UnmannedBicycleEnv(BicycleEnv):
         self.design_params = frozen_parameters(self.params, self.mechanism)
         m = self.sim.model
         self._pedal, self._steer = m.actuator(names.PEDAL).id, m.actuator(names.STEER_MOTOR).id
+        if lock_steer:
+            lock_steer_joint(self.sim)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[FloatArray, dict[str, Any]]:
+        if self.initial_lean_range is None or (options and "initial_state" in options):
+            return super().reset(seed=seed, options=options)
+        gym.Env.reset(self, seed=seed)  # seed self.np_random before drawing the lean
+        lean = float(self.np_random.uniform(-self.initial_lean_range, self.initial_lean_range))
+        state = UprightState(speed=self.initial_speed, lean=lean)
+        return super().reset(options={**(options or {}), "initial_state": state})
 
     def _make_simulation(self, mode: str, options: ModelOptions) -> Simulation:
         return Simulation(self.params, mode=mode, options=options, mechanism=self.mechanism)
@@ -118,7 +170,7 @@ class UnmannedBicycleEnv(BicycleEnv):
 
     def _actuate(self, action: FloatArray) -> None:
         d = self.sim.data
-        d.ctrl[self._pedal], d.ctrl[self._steer] = action[0], action[1]
+        d.ctrl[self._pedal], d.ctrl[self._steer] = action[0], 0.0 if self.lock_steer else action[1]
         for _ in range(self.frame_skip):
             self.joints.apply(
                 self.tilt.efforts(float(action[2]), self.joints.positions(), self.joints.rates())

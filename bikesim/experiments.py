@@ -19,7 +19,13 @@ from bikesim.reference.simulate import ReferenceSimulator
 from bikesim.reference.steady_turn import SteadyTurnSolver
 from bikesim.sim import Simulation
 from bikesim.states import UprightState
-from bikesim.unmanned import MechanismJoints, PlatformPoseController, UnmannedRideController
+from bikesim.unmanned import (
+    MechanismJoints,
+    PlatformPoseController,
+    StandstillShiftController,
+    UnmannedRideController,
+    lock_steer,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -163,6 +169,54 @@ def unmanned_ride(
         else:
             joints.apply(hold.efforts(Pose(0.0, 0.0, 0.0), joints.positions(), joints.rates()))
         sim.step()
+        if n % every == every - 1:
+            pose, _ = forward_kinematics(mech, Joints(*joints.positions()))
+            rows.append((sim.time, sim.lean(), sim.yaw_roll_pitch()[0], sim.forward_speed(), pose.u))
+            if abs(rows[-1][1]) > fall_lean:
+                fell_at = sim.time
+                break
+    t, leans, headings, speeds, shifts = (np.array(column) for column in zip(*rows, strict=True))
+    return UnmannedRide(t, leans, headings, speeds, shifts, fell_at)
+
+
+def standstill_ride(
+    control: str,
+    seconds: float,
+    *,
+    mode: str = "exact",
+    params: WhippleParameters = CRESCENDO,
+    mechanism: MechanismParameters | None = None,
+    lean: float = 0.008,
+    sample: float = 0.01,
+    fall_lean: float = math.radians(45.0),
+) -> UnmannedRide:
+    """The unmanned bicycle at rest with the steer locked (:func:`bikesim.unmanned.lock_steer`),
+    released at ``lean`` [rad].
+
+    ``control``: "shift" (:class:`bikesim.unmanned.StandstillShiftController`, the load shifted
+    sideways by an LQR designed on the linearized standstill model) or "none" (the mechanism
+    only holds its platform centred).  Samples every ``sample`` s (a multiple of the
+    controller's 1 ms period); the run stops at the first sample beyond ``fall_lean``.
+    """
+    if control not in ("shift", "none"):
+        raise ValueError(f"control: must be 'shift' or 'none', got {control!r}")
+    mech = mechanism if mechanism is not None else MechanismParameters()
+    sim = Simulation(params, mode=mode, mechanism=mech)
+    lock_steer(sim)
+    sim.set_upright(UprightState(speed=0.0, lean=lean))
+    joints, hold = MechanismJoints(sim), PlatformPoseController(mech, g=params.g)
+    controller = StandstillShiftController(mech, params)
+    per = round(controller.period / sim.timestep)
+    every = max(1, round(sample / controller.period))
+    rows = [(sim.time, sim.lean(), sim.yaw_roll_pitch()[0], sim.forward_speed(), 0.0)]
+    fell_at = None
+    for n in range(round(seconds / controller.period)):
+        if control == "shift":
+            efforts = controller.efforts(sim.lean(), sim.lean_rate(), joints.positions(), joints.rates())
+        else:
+            efforts = hold.efforts(Pose(0.0, 0.0, 0.0), joints.positions(), joints.rates())
+        joints.apply(efforts)
+        sim.step(per)
         if n % every == every - 1:
             pose, _ = forward_kinematics(mech, Joints(*joints.positions()))
             rows.append((sim.time, sim.lean(), sim.yaw_roll_pitch()[0], sim.forward_speed(), pose.u))

@@ -296,3 +296,24 @@ def in_workspace(m: MechanismParameters, pose: Pose, min_singular_value: float =
     if not within:
         return False
     return bool(np.linalg.svd(velocity_jacobian(m, pose), compute_uv=False)[-1] > min_singular_value)
+
+
+def workspace_travel(m: MechanismParameters, coordinate: str = "B", tol: float = 1e-9) -> float:
+    """The largest platform shift |u| [m] (``coordinate="u"``) or rotation |B| [rad] (``"B"``), the
+    other pose coordinates zero, inside the workspace (:func:`in_workspace`:
+    joint ranges, away from singularities) in both directions; bisection, assuming the
+    reachable values form one interval about zero."""
+    if coordinate not in ("u", "B"):
+        raise ValueError(f"coordinate: must be 'u' or 'B', got {coordinate!r}")
+
+    def pose(value: float) -> Pose:
+        return Pose(value, 0.0, 0.0) if coordinate == "u" else Pose(0.0, 0.0, value)
+
+    low, high = 0.0, 1.0 if coordinate == "u" else math.pi / 2
+    while high - low > tol:
+        mid = 0.5 * (low + high)
+        if in_workspace(m, pose(mid)) and in_workspace(m, pose(-mid)):
+            low = mid
+        else:
+            high = mid
+    return low

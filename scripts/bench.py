@@ -6,10 +6,11 @@
 Five measurements, each rate the best of ``repeats`` timings taken in interleaved rounds
 (machines here are noisy: compare the ratios, which are measured within the same run):
 
-1. raw ``mj_step`` rate, one thread, of bikesim's fast and exact models and of the
-   models of Hopper-v5 and InvertedPendulum-v5 (taken from ``env.unwrapped``);
-2. env ``step`` rate of ``bikesim/Bicycle-v0`` (zero action) on ``env.unwrapped`` and through
-   ``gymnasium.make``'s wrappers, and the overhead ratio
+1. raw ``mj_step`` rate, one thread, of bikesim's fast and exact models, of the unmanned
+   bicycle's fast model and of the models of Hopper-v5 and InvertedPendulum-v5 (taken from
+   ``env.unwrapped``);
+2. env ``step`` rate of ``bikesim/Bicycle-v0`` and ``bikesim/UnmannedBicycle-v0`` (zero action)
+   on ``env.unwrapped`` and through ``gymnasium.make``'s wrappers, and the overhead ratio
    ``env step time / (frame_skip × raw mj_step time)``, the raw time measured on the same
    env's model right after each env timing;
 3. the same for Hopper-v5, InvertedPendulum-v5 and bikesim at Hopper's frame skip (4);
@@ -44,6 +45,7 @@ import bikesim  # noqa: F401  (registers bikesim/Bicycle-v0)
 from bikesim.sim import Simulation, UprightState
 
 BIKE = "bikesim/Bicycle-v0"
+UNMANNED = "bikesim/UnmannedBicycle-v0"
 HOPPER = "Hopper-v5"
 PENDULUM = "InvertedPendulum-v5"
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -296,10 +298,10 @@ def measure_rollout(nbatch: int, nstep: int, threads: tuple[int, ...], rounds: i
 
 def _label(entry: dict[str, Any]) -> str:
     kw = entry["kwargs"]
-    if entry["env"] != BIKE:
+    if entry["env"] not in (BIKE, UNMANNED):
         return entry["env"]
     parts = [kw.get("mode", "fast")] + ([f"frame_skip={kw['frame_skip']}"] if "frame_skip" in kw else [])
-    return f"{BIKE} ({', '.join(parts)})"
+    return f"{entry['env']} ({', '.join(parts)})"
 
 
 def _status(value: float, floor: float | None, goal: float | None, higher: bool) -> str:
@@ -401,6 +403,13 @@ def render(result: dict[str, Any]) -> str:
         "Same frame skip is not the same simulated time: bikesim's timestep is 0.25 ms, Hopper's "
         "2 ms, so one bikesim step at frame_skip 4 advances 1 ms against Hopper's 8 ms.",
         "",
+        f"`{UNMANNED}` realizes its tilt torque in Python at every physics step "
+        "(`bikesim.unmanned.TiltTorqueController`: the platform pose from the forward kinematics, "
+        "its rates through the Jacobian's pseudo-inverse, minimum-norm efforts of the four mechanism "
+        "actuators), also under a zero action (the mechanism holds the load), so its env step costs "
+        "frame_skip × (raw `mj_step` + that Python) and its overhead ratio is far above the plain "
+        "bicycle's; for the same reason it is never batched through `mujoco.rollout`.",
+        "",
         "| comparison | unwrapped | `gymnasium.make` |",
         "|---|---:|---:|",
     ]
@@ -493,8 +502,9 @@ def main(argv: list[str] | None = None) -> int:
         EnvBench(BIKE, {**fast, "frame_skip": 4}, n(5000), n(20000)),
         EnvBench(HOPPER, {}, n(5000), n(20000)),
         EnvBench(PENDULUM, {}, n(10000), n(20000)),
+        EnvBench(UNMANNED, fast, n(200), n(20000)),
     ]
-    raw_benches = [benches[0], benches[2], benches[3]]
+    raw_benches = [benches[0], benches[2], benches[3], benches[4]]
     best = interleave([*(b.raw_timer for b in raw_benches), *(b.env_timer for b in benches)], reps)
     raw = [b.raw_result(best) for b in raw_benches]
     envs = [b.env_result(best) for b in benches]
@@ -523,13 +533,14 @@ def main(argv: list[str] | None = None) -> int:
     bench.close()
     print("exact mode done", flush=True)
 
-    bike4, hopper = envs[2], envs[3]
+    bike4, hopper, unmanned = envs[2], envs[3], envs[5]
     by = {name: v["env_steps_per_s"] for name, v in vec.items()}
     ro1, ro2 = ro["threads"]["1"]["steps_per_s"], ro["threads"]["2"]["steps_per_s"]
     headline = [
         {"name": "env step overhead, fast (unwrapped)", "value": envs[0]["overhead_ratio"]},
         {"name": "env step overhead, exact (unwrapped)", "value": envs[1]["overhead_ratio"]},
         {"name": "env step overhead, fast (`gymnasium.make`)", "value": envs[0]["wrapped_overhead_ratio"]},
+        {"name": f"env step overhead, `{UNMANNED}` fast (unwrapped)", "value": unmanned["overhead_ratio"]},
     ]
     for row in headline:
         row.update(cmp="≤", floor=1.5, goal=1.15)
@@ -579,6 +590,11 @@ def main(argv: list[str] | None = None) -> int:
             f"(frame_skip {envs[4]['frame_skip']})",
             "unwrapped": envs[0]["steps_per_s"] / envs[4]["steps_per_s"],
             "wrapped": envs[0]["wrapped_steps_per_s"] / envs[4]["wrapped_steps_per_s"],
+        },
+        {
+            "name": f"`{UNMANNED}` / `{BIKE}` (fast, frame_skip 40)",
+            "unwrapped": unmanned["steps_per_s"] / envs[0]["steps_per_s"],
+            "wrapped": unmanned["wrapped_steps_per_s"] / envs[0]["wrapped_steps_per_s"],
         },
     ]
     result: dict[str, Any] = {

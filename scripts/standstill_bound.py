@@ -17,7 +17,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from bikesim.mechanism import MechanismParameters, Pose, in_workspace
+from bikesim.mechanism import MechanismParameters, workspace_travel
 from bikesim.parameters import CRESCENDO
 from bikesim.reference.unmanned import standstill_lean_model
 
@@ -41,20 +41,12 @@ VARIANTS: dict[str, dict[str, float]] = {
 }
 
 
-def max_shift(m: MechanismParameters, step: float = 1e-3) -> float:
-    """Largest u [m] (to ``step``) with every pose (u', 0, 0), |u'| ≤ u, in the workspace."""
-    u = 0.0
-    while in_workspace(m, Pose(u + step, 0.0, 0.0)) and in_workspace(m, Pose(-(u + step), 0.0, 0.0)):
-        u += step
-    return u
-
-
 def main() -> None:
     rows: list[dict[str, Any]] = []
     for name, changes in VARIANTS.items():
         m = dataclasses.replace(MechanismParameters(), **changes)
         model = standstill_lean_model(CRESCENDO, m)
-        travel = max_shift(m)
+        travel = workspace_travel(m, "u")
         rows.append(
             {
                 "variant": name,

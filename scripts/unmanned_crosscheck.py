@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -32,8 +33,9 @@ from bikesim.compare_unmanned import (
     RideComparison,
     compare_ride,
     compare_welded,
+    static_pose_check,
 )
-from bikesim.mechanism import MechanismParameters
+from bikesim.mechanism import MechanismParameters, Pose
 from bikesim.parameters import CRESCENDO
 from bikesim.states import UprightState
 
@@ -43,8 +45,15 @@ RIDE = UprightState(speed=5.5, lean_rate=0.3)
 CASES = {"held": PlatformMotion(), "driven": RIDING_MOTION}
 
 
+STATIC_POSES = (Pose(0.0, 0.0, 0.0), Pose(0.03, -0.01, 0.12), Pose(-0.02, 0.015, -0.2))
+
+
 def main() -> None:
     m = MechanismParameters()
+    static: list[dict[str, Any]] = []
+    for pose in STATIC_POSES:
+        error, loop = static_pose_check(CRESCENDO, m, pose)
+        static.append({"pose_u_w_B": [pose.u, pose.w, pose.B], "pose_error": error, "loop_residual_m": loop})
     welded = {}
     for integrator in ("rk4", "implicitfast"):
         start = time.perf_counter()
@@ -69,12 +78,14 @@ def main() -> None:
                 "lean_range_rad": float(np.ptp(c.reference.lean)),
                 "reference_energy_change_J": float(c.reference.energy[-1] - c.reference.energy[0]),
                 "reference_constraint_residual": float(np.max(c.reference.constraint_residual)),
+                "loop_residual_m": c.loop_residual,
                 "wall_s": time.perf_counter() - start,
             }
     OUT.mkdir(parents=True, exist_ok=True)
     record = {
         "params": "crescendo",
         "mechanism": "default",
+        "static": static,
         "welded": {"duration_s": 2.0, "servo_period_s": 0.001, **welded},
         "ride": {"speed_m_s": RIDE.speed, "lean_rate_rad_s": RIDE.lean_rate, "duration_s": 3.0, **rides},
         "floors": {"welded_relative": 1e-4, "ride_exact_rad": 1e-4, "ride_fast_rad": 5e-3, "loop_m": 1e-6},
@@ -86,6 +97,18 @@ def main() -> None:
         "Crescendo riderless bicycle with the default mechanism. The platform is servoed by the",
         "actuator-level `PlatformPoseController` sampled every 1 ms; the reference runs the same",
         "sampled servo on its own state, so the difference is the modelling error.",
+        "",
+        "## Static poses on a welded frame (reference: closed-form kinematics)",
+        "",
+        "| pose (u [m], w [m], B [rad]) | max platform pose error | loop closure [m] |",
+        "|---|---:|---:|",
+        *(
+            f"| ({r['pose_u_w_B'][0]:+.3f}, {r['pose_u_w_B'][1]:+.3f}, {r['pose_u_w_B'][2]:+.2f}) | "
+            f"{r['pose_error']:.1e} | {r['loop_residual_m']:.1e} |"
+            for r in static
+        ),
+        "",
+        "Floors: pose 1e-6, loop closure 1e-8 m.",
         "",
         "## Mechanism on a welded frame, 2 s (reference: constrained Lagrange equations, seed eq. 47)",
         "",
@@ -104,15 +127,16 @@ def main() -> None:
         "",
         "## Whole bicycle, 3 s at 5.5 m/s after a 0.3 rad/s lean-rate kick (reference: 18 coordinates)",
         "",
-        "| mode | platform | max lean error [rad] | max steer error [rad] | lean range [rad] | floor [rad] |",
-        "|---|---|---:|---:|---:|---:|",
+        "| mode | platform | max lean error [rad] | max steer error [rad] | lean range [rad] | floor [rad] "
+        "| loop closure [m] |",
+        "|---|---|---:|---:|---:|---:|---:|",
     ]
     for key, r in rides.items():
         mode, case = key.split("/")
         floor = 1e-4 if mode == "exact" else 5e-3
         lines.append(
             f"| {mode} | {case} | {r['lean_error_rad']:.1e} | {r['steer_error_rad']:.1e} | "
-            f"{r['lean_range_rad']:.3f} | {floor:g} |"
+            f"{r['lean_range_rad']:.3f} | {floor:g} | {r['loop_residual_m']:.1e} |"
         )
     lines += [
         "",

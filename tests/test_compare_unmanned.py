@@ -46,3 +46,4 @@ def test_unmanned_bicycle_lean_and_steer_match_the_reference(
     assert np.ptp(c.reference.lean) > 0.02  # the lean really changes
     assert c.lean_error < RIDE_ANGLE[mode]
     assert c.steer_error < RIDE_ANGLE[mode]
+    assert c.loop_residual < LOOP_IN_MOTION

@@ -9,10 +9,9 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from bikesim.compare_unmanned import platform_pose_of
+from bikesim.compare_unmanned import loop_closure_residual, static_pose_check
 from bikesim.mechanism import MechanismParameters, Pose, efforts_for_wrench, inverse_kinematics
 from bikesim.model_unmanned import (
-    LOOP_CLOSURE,
     MECHANISM_ACTUATORS,
     PLATFORM,
     build_unmanned_spec,
@@ -32,14 +31,6 @@ def _set_pose(m: mujoco.MjModel, d: mujoco.MjData, pose: Pose) -> None:
     for name, value in joint_positions(MECH, inverse_kinematics(MECH, pose), pose.B).items():
         d.qpos[m.joint(name).qposadr[0]] = value
     mujoco.mj_forward(m, d)
-
-
-def _loop_residual(m: mujoco.MjModel, d: mujoco.MjData) -> float:
-    eq = m.eq(LOOP_CLOSURE).id
-    b1, b2 = m.eq_obj1id[eq], m.eq_obj2id[eq]
-    a1 = d.xpos[b1] + d.xmat[b1].reshape(3, 3) @ m.eq_data[eq][0:3]
-    a2 = d.xpos[b2] + d.xmat[b2].reshape(3, 3) @ m.eq_data[eq][3:6]
-    return float(np.linalg.norm(a1 - a2))
 
 
 def test_structure() -> None:
@@ -62,18 +53,18 @@ def test_structure() -> None:
 
 @pytest.mark.parametrize("pose", [Pose(0.0, 0.0, 0.0), Pose(0.03, -0.01, 0.12), Pose(-0.02, 0.015, -0.2)])
 def test_static_poses_close_the_loop_and_match_the_kinematics(pose: Pose) -> None:
-    """Issue #4: loop closure ≤ 1e-8 m in static poses; platform pose vs kinematics ≤ 1e-6."""
-    m, d = _model()
-    _set_pose(m, d, pose)
-    assert _loop_residual(m, d) < 1e-8
-    got = platform_pose_of(m, d, CRESCENDO, MECH)
-    assert (got.u, got.w, got.B) == pytest.approx((pose.u, pose.w, pose.B), abs=1e-12)
+    """Issue #4: loop closure ≤ 1e-8 m in static poses; platform pose vs kinematics ≤ 1e-6
+    (both are round-off here)."""
+    error, loop = static_pose_check(CRESCENDO, MECH, pose)
+    assert loop < 1e-12
+    assert error < 1e-12
 
 
 def test_loop_closure_in_motion() -> None:
-    """Driven by smooth actuator efforts for 2 s on a fixed frame.  MuJoCo's soft equality
-    (time constant 2 dt) keeps the loop within 1e-5 m; the issue's 1e-6 m in motion needs the
-    exact-mode constraint (the knife-edge callback's treatment), not yet done."""
+    """Driven open-loop by smooth but large actuator efforts for 2 s on a fixed frame, the
+    platform thrown about: MuJoCo's soft equality (time constant 2 dt) keeps the loop within
+    1e-5 m.  Under a servo (the cross-checks) it stays within 1e-6 m
+    (tests/test_compare_unmanned.py), and the exact mode closes it in the callback."""
     m, d = _model()
     ids = [m.actuator(n).id for n in MECHANISM_ACTUATORS]
     worst = 0.0
@@ -87,7 +78,7 @@ def test_loop_closure_in_motion() -> None:
         ]
         mujoco.mj_step(m, d)
         mujoco.mj_kinematics(m, d)
-        worst = max(worst, _loop_residual(m, d))
+        worst = max(worst, loop_closure_residual(m, d))
     assert worst < 1e-5
     assert all(w.number == 0 for w in d.warning)
 

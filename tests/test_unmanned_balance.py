@@ -1,5 +1,6 @@
-"""Issue #4 item 6b: at 2 m/s (below the self-stable range) steer plus tilt keep the unmanned
-bicycle upright and on a heading; without control it falls."""
+"""Issue #4 item 6: at 2 m/s (below the self-stable range) steer plus tilt keep the unmanned
+bicycle upright and on a heading; at standstill, steer locked, the mechanism alone keeps it
+upright from inside its recovery bound; without control it falls in both cases."""
 
 from __future__ import annotations
 
@@ -8,11 +9,12 @@ import math
 import numpy as np
 import pytest
 
-from bikesim.experiments import UnmannedRide, unmanned_ride
+from bikesim.experiments import UnmannedRide, standstill_ride, unmanned_ride
 from bikesim.mechanism import MechanismParameters
 from bikesim.parameters import CRESCENDO
 from bikesim.reference.linear import eigenvalues
 from bikesim.reference.unmanned import frozen_parameters
+from bikesim.unmanned import StandstillShiftController
 
 MECH = MechanismParameters()
 SPEED, HEADING = 2.0, 0.5
@@ -52,3 +54,30 @@ def test_sixty_seconds_in_exact_mode() -> None:
     assert upright == pytest.approx(60.0)
     assert late < 1e-5
     assert abs(math.remainder(HEADING - ride.heading[-1], math.tau)) < 1e-6
+
+
+# -- issue #4 item 6a: at standstill, steering locked, the mechanism alone -------------------
+
+
+def test_standstill_shift_controller_is_stable_on_its_design_model() -> None:
+    c = StandstillShiftController(MECH, CRESCENDO)
+    assert np.max(np.linalg.eigvals(c.closed_loop).real) < -1.0
+    assert 0.1 < c.limit < 0.13  # 95 % of the lateral travel
+
+
+def test_standstill_mechanism_alone_recovers_and_without_it_falls() -> None:
+    held = standstill_ride("shift", 4.0, mode="fast", lean=0.008)
+    assert held.fell_at is None
+    assert abs(held.lean[-1]) < 0.2 * 0.008  # most of the lean is gone after 4 s
+    assert np.max(np.abs(held.shift)) > 0.05  # by moving the load
+    unheld = standstill_ride("none", 4.0, mode="fast", lean=0.008)
+    assert unheld.fell_at is not None and unheld.fell_at < 2.5
+
+
+@pytest.mark.slow
+def test_standstill_sixty_seconds_exact_and_beyond_the_bound_it_falls() -> None:
+    held = standstill_ride("shift", 60.0, mode="exact", lean=0.008)
+    assert held.fell_at is None
+    assert np.max(np.abs(held.lean[held.t > 30.0])) < 1e-4
+    # 0.05 rad is beyond the recovery bound (0.0122 rad): no controller of this mechanism holds it.
+    assert standstill_ride("shift", 5.0, mode="exact", lean=0.05).fell_at is not None

@@ -132,7 +132,7 @@ class StandstillLeanModel:
         return mass, stiffness, np.array([0.0, 1.0])
 
 
-def _rotations(m: MechanismParameters, pose: Pose) -> dict[str, float]:
+def body_rotations(m: MechanismParameters, pose: Pose) -> dict[str, float]:
     """Each mechanism body's rotation in the frame, in the sense of the lean [rad]: the
     branches turn by −ψ₁ and +ψ₂ (planar angles ψ₁ and π − ψ₂), the platform by B."""
     j = inverse_kinematics(m, pose)
@@ -154,11 +154,11 @@ def standstill_lean_model(p: WhippleParameters, m: MechanismParameters) -> Stand
     nominal = Pose(0.0, 0.0, 0.0)
     mechanism = mechanism_masses(m, nominal)
     # Each body's own inertia about the forward axis (the bodies turn about it with the lean).
-    own = {name: float(tensor[0, 0]) for name, tensor in _own_inertia_tensors(m, nominal).items()}
+    own = {name: float(tensor[0, 0]) for name, tensor in own_inertia_tensors(m, nominal).items()}
     step = 1e-6
     plus = {b.name: b for b in mechanism_masses(m, Pose(step, 0.0, 0.0))}
     minus = {b.name: b for b in mechanism_masses(m, Pose(-step, 0.0, 0.0))}
-    turn_plus, turn_minus = _rotations(m, Pose(step, 0.0, 0.0)), _rotations(m, Pose(-step, 0.0, 0.0))
+    turn_plus, turn_minus = body_rotations(m, Pose(step, 0.0, 0.0)), body_rotations(m, Pose(-step, 0.0, 0.0))
     shift_moment = coupling = shift_inertia = 0.0
     for b in mechanism:
         dr = (plus[b.name].com - minus[b.name].com) / (2 * step)
@@ -179,7 +179,7 @@ def standstill_lean_model(p: WhippleParameters, m: MechanismParameters) -> Stand
     )
 
 
-def _own_inertia_tensors(m: MechanismParameters, pose: Pose) -> dict[str, FloatArray]:
+def own_inertia_tensors(m: MechanismParameters, pose: Pose) -> dict[str, FloatArray]:
     """Each mechanism body's inertia tensor about its centre, paper axes [kg m²]."""
     k = MechanismKinematics(m)
     axes = k.bodies(k.coordinates(pose), np.zeros(7)).axis
@@ -195,7 +195,7 @@ def frozen_parameters(p: WhippleParameters, m: MechanismParameters) -> WhipplePa
     pose: the mechanism bodies lumped into the rear frame B (mass, centre of mass and
     inertia by the parallel-axis theorem).  The design model for controllers."""
     nominal = Pose(0.0, 0.0, 0.0)
-    own = _own_inertia_tensors(m, nominal)
+    own = own_inertia_tensors(m, nominal)
     rear = PointMass("rear_frame", p.mB, np.array([p.xB, 0.0, p.zB]))
     bodies = [rear, *mechanism_masses(m, nominal)]
     inertias = {
