@@ -26,8 +26,8 @@ import numpy as np
 from validate_vehicles import provenance
 
 from bikesim.vehicles.kinematics import instant_centre
+from bikesim.vehicles.measure import Trajectory, simulate_path
 from bikesim.vehicles.parameters import KINDS, VEHICLE_PRESETS
-from bikesim.vehicles.sim import Trajectory, simulate_path
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEED = 2.0

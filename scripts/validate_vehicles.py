@@ -34,9 +34,9 @@ import mujoco
 import numpy as np
 
 from bikesim.vehicles.kinematics import parallel_steering_slip
+from bikesim.vehicles.measure import TurnMeasurement, measure_turn
 from bikesim.vehicles.model import VehicleOptions
 from bikesim.vehicles.parameters import KINDS, VEHICLE_PRESETS
-from bikesim.vehicles.sim import TurnMeasurement, measure_turn
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "docs" / "results"

@@ -16,8 +16,9 @@ import pytest
 from bikesim.parameters import ParameterError
 from bikesim.sim import SimulationDiverged
 from bikesim.vehicles.kinematics import instant_centre, parallel_steering_slip, wheel_speeds
+from bikesim.vehicles.measure import measure_turn
 from bikesim.vehicles.parameters import KINDS, VEHICLE_PRESETS
-from bikesim.vehicles.sim import VehicleSimulation, WheelRig, measure_turn
+from bikesim.vehicles.sim import VehicleSimulation, WheelRig
 
 SPEED = 2.0
 CAR = VEHICLE_PRESETS["car"]

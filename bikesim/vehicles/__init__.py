@@ -45,6 +45,7 @@ _LAZY = {
     "add_vehicle_scene": "bikesim.vehicles.model",
     "build_vehicle_spec": "bikesim.vehicles.model",
     "VehicleSimulation": "bikesim.vehicles.sim",
+    "measure_turn": "bikesim.vehicles.measure",
 }
 
 
@@ -80,6 +81,7 @@ __all__ = [
     "four_wheel_steering",
     "front_steered_car",
     "instant_centre",
+    "measure_turn",
     "parallel_steering_slip",
     "slip_velocities",
     "three_wheeler",

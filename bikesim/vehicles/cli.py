@@ -120,8 +120,8 @@ def vehicle_payload(
     kind: str, steering: str, steer_deg: float, speed: float, duration: float, timestep: float | None = None
 ) -> dict[str, Any]:
     """The measurement of ``bikesim vehicle`` as a JSON-ready dictionary."""
+    from bikesim.vehicles.measure import measure_turn
     from bikesim.vehicles.model import VehicleOptions  # imports mujoco: only when run
-    from bikesim.vehicles.sim import measure_turn
 
     if kind not in VEHICLE_PRESETS:
         raise ParameterError(f"kind: must be one of {', '.join(KINDS)}, got {kind!r}")
