@@ -32,13 +32,9 @@ from bikesim.mechanism import Joints as JointValues
 from bikesim.mechanism import MechanismParameters, Pose, forward_kinematics, inverse_kinematics
 from bikesim.model import ModelOptions
 from bikesim.model_unmanned import (
-    DELTA_JOINTS,
     LOOP_CLOSURE,
-    MECHANISM_ACTUATORS,
     PLATFORM,
-    PSI_JOINTS,
     build_unmanned_spec,
-    joint_positions,
 )
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.mechanism_dynamics import FixedBaseMechanism
@@ -134,14 +130,21 @@ def loop_closure_residual(model: mujoco.MjModel, data: mujoco.MjData) -> float:
     return float(np.linalg.norm(a1 - a2))
 
 
+def _welded(
+    params: WhippleParameters, m: MechanismParameters, pose: Pose, options: ModelOptions | None = None
+) -> tuple[mujoco.MjModel, mujoco.MjData, MechanismJoints]:
+    """The unmanned model on a welded rear frame, its mechanism at rest at ``pose``."""
+    model = build_unmanned_spec(params, m, options, fixed_frame=True).compile()
+    data = mujoco.MjData(model)
+    joints = MechanismJoints.on(model, data, m)
+    joints.set_positions(inverse_kinematics(m, pose).as_array())
+    return model, data, joints
+
+
 def static_pose_check(params: WhippleParameters, m: MechanismParameters, pose: Pose) -> tuple[float, float]:
     """The mechanism placed at ``pose`` by the inverse kinematics on the welded frame: (max
     |MuJoCo platform pose − pose| over u, w, B, loop-closure residual [m])."""
-    model = build_unmanned_spec(params, m, fixed_frame=True).compile()
-    data = mujoco.MjData(model)
-    for name, value in joint_positions(m, inverse_kinematics(m, pose), pose.B).items():
-        data.qpos[model.joint(name).qposadr[0]] = value
-    mujoco.mj_forward(model, data)
+    model, data, _ = _welded(params, m, pose)
     got = platform_pose_of(model, data, params, m)
     error = max(abs(got.u - pose.u), abs(got.w - pose.w), abs(got.B - pose.B))
     return error, loop_closure_residual(model, data)
@@ -176,23 +179,14 @@ def compare_welded(
 ) -> WeldedComparison:
     """The mechanism on the welded rear frame, servoed along ``motion``: MuJoCo (its own
     loop-closure equality, ``integrator``) vs the reference (eq. 47)."""
-    o = options or ModelOptions(integrator=integrator)
-    model = build_unmanned_spec(params, m, o, fixed_frame=True).compile()
-    data = mujoco.MjData(model)
     start = motion(0.0)
-    for name, value in joint_positions(m, inverse_kinematics(m, start), start.B).items():
-        data.qpos[model.joint(name).qposadr[0]] = value
-    mujoco.mj_forward(model, data)
-    qadr = np.array([model.joint(j).qposadr[0] for j in PSI_JOINTS + DELTA_JOINTS])
-    vadr = np.array([model.joint(j).dofadr[0] for j in PSI_JOINTS + DELTA_JOINTS])
-    act = np.array([model.actuator(a).id for a in MECHANISM_ACTUATORS])
-    offset = np.array([m.nominal_angle] * 2 + [0.0, 0.0])
+    model, data, joints = _welded(params, m, start, options or ModelOptions(integrator=integrator))
     servo = _servo(m, params.g, motion)
     per = round(period / model.opt.timestep)
     every = round(sample / period)
     poses, loop = [platform_pose_of(model, data, params, m)], 0.0
     for n in range(round(duration / period)):
-        data.ctrl[act] = servo(n * period, data.qpos[qadr] + offset, data.qvel[vadr])
+        joints.apply(servo(n * period, joints.positions(), joints.rates()))
         mujoco.mj_step(model, data, per)
         if not np.all(np.isfinite(data.qpos)):
             raise SimulationDiverged(f"welded mechanism diverged at t = {data.time:.6g} s")

@@ -131,6 +131,12 @@ class UnmannedRide:
     fell_at: float | None
 
 
+def _ride_sample(sim: Simulation, joints: MechanismJoints) -> tuple[float, float, float, float, float]:
+    """One :class:`UnmannedRide` sample: time, lean, heading, speed and platform shift."""
+    pose, _ = forward_kinematics(joints.mechanism, Joints(*joints.positions()))
+    return sim.time, sim.lean(), sim.yaw_roll_pitch()[0], sim.forward_speed(), pose.u
+
+
 def unmanned_ride(
     control: str,
     seconds: float,
@@ -170,8 +176,7 @@ def unmanned_ride(
             joints.apply(hold.efforts(Pose(0.0, 0.0, 0.0), joints.positions(), joints.rates()))
         sim.step()
         if n % every == every - 1:
-            pose, _ = forward_kinematics(mech, Joints(*joints.positions()))
-            rows.append((sim.time, sim.lean(), sim.yaw_roll_pitch()[0], sim.forward_speed(), pose.u))
+            rows.append(_ride_sample(sim, joints))
             if abs(rows[-1][1]) > fall_lean:
                 fell_at = sim.time
                 break
@@ -208,7 +213,7 @@ def standstill_ride(
     controller = StandstillShiftController(mech, params)
     per = round(controller.period / sim.timestep)
     every = max(1, round(sample / controller.period))
-    rows = [(sim.time, sim.lean(), sim.yaw_roll_pitch()[0], sim.forward_speed(), 0.0)]
+    rows = [_ride_sample(sim, joints)]
     fell_at = None
     for n in range(round(seconds / controller.period)):
         if control == "shift":
@@ -218,8 +223,7 @@ def standstill_ride(
         joints.apply(efforts)
         sim.step(per)
         if n % every == every - 1:
-            pose, _ = forward_kinematics(mech, Joints(*joints.positions()))
-            rows.append((sim.time, sim.lean(), sim.yaw_roll_pitch()[0], sim.forward_speed(), pose.u))
+            rows.append(_ride_sample(sim, joints))
             if abs(rows[-1][1]) > fall_lean:
                 fell_at = sim.time
                 break

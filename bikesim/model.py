@@ -39,6 +39,7 @@ __all__ = [
     "INTEGRATORS",
     "ModelOptions",
     "add_floor",
+    "add_joint_motor",
     "add_rolling_defaults",
     "bicycle_xml",
     "build_bicycle_spec",
@@ -144,18 +145,20 @@ def build_bicycle_spec(p: WhippleParameters, options: ModelOptions | None = None
         gravity=point_to_mujoco(0.0, 0.0, p.g),
     )
     _add_bodies(spec, p, o)
-    for name, joint, limit in (
-        (names.PEDAL, names.REAR_WHEEL_JOINT, o.pedal_torque_limit),
-        (names.STEER_MOTOR, names.STEER, o.steer_torque_limit),
-    ):
-        spec.add_actuator(
-            name=name,
-            target=joint,
-            trntype=mujoco.mjtTrn.mjTRN_JOINT,
-            ctrlrange=[-limit, limit],
-            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
-        )
+    add_joint_motor(spec, names.PEDAL, names.REAR_WHEEL_JOINT, o.pedal_torque_limit)
+    add_joint_motor(spec, names.STEER_MOTOR, names.STEER, o.steer_torque_limit)
     return spec
+
+
+def add_joint_motor(spec: mujoco.MjSpec, name: str, joint: str, limit: float) -> None:
+    """A direct-drive actuator on ``joint`` (force or torque = control) limited to ± ``limit``."""
+    spec.add_actuator(
+        name=name,
+        target=joint,
+        trntype=mujoco.mjtTrn.mjTRN_JOINT,
+        ctrlrange=[-limit, limit],
+        ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+    )
 
 
 def build_scene_spec(p: WhippleParameters, options: ModelOptions | None = None) -> mujoco.MjSpec:

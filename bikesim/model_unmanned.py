@@ -25,7 +25,14 @@ import mujoco
 import numpy as np
 
 from bikesim.mechanism import Joints, MechanismParameters
-from bikesim.model import ModelOptions, add_scene, build_bicycle_spec, full_precision_xml, scene_xml_of
+from bikesim.model import (
+    ModelOptions,
+    add_joint_motor,
+    add_scene,
+    build_bicycle_spec,
+    full_precision_xml,
+    scene_xml_of,
+)
 from bikesim.parameters import WhippleParameters
 
 #: Names of the mechanism's elements.
@@ -148,13 +155,7 @@ def add_mechanism(
         (m.torque_limit,) * 2 + (m.force_limit,) * 2,
         strict=True,
     ):
-        spec.add_actuator(
-            name=name,
-            target=joint,
-            trntype=mujoco.mjtTrn.mjTRN_JOINT,
-            ctrlrange=[-limit, limit],
-            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
-        )
+        add_joint_motor(spec, name, joint, limit)
     del end2
 
 

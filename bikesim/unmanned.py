@@ -22,10 +22,11 @@ torque alone (an LQR on :func:`standstill_tilt_model`, the standstill lean model
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import mujoco
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
@@ -59,26 +60,44 @@ FloatArray = NDArray[np.float64]
 
 
 class MechanismJoints:
-    """Positions and rates of (ψ₁, ψ₂, δ₁, δ₂) in a simulation of the unmanned bicycle."""
+    """Positions and rates of (ψ₁, ψ₂, δ₁, δ₂) in a simulation of the unmanned bicycle
+    (:meth:`on` for a bare model and data, e.g. the welded-frame model)."""
 
     def __init__(self, sim: Simulation) -> None:
         if sim.mechanism is None:
             raise ValueError("sim: not an unmanned bicycle (no mechanism)")
-        m = sim.model
-        self.sim = sim
-        self.mechanism: MechanismParameters = sim.mechanism
+        self._bind(sim.model, sim.data, sim.mechanism, sim.forward)
+
+    @classmethod
+    def on(
+        cls, model: mujoco.MjModel, data: mujoco.MjData, mechanism: MechanismParameters
+    ) -> MechanismJoints:
+        """The mechanism's joints in ``model``/``data`` (built by :mod:`bikesim.model_unmanned`)."""
+        joints = cls.__new__(cls)
+        joints._bind(model, data, mechanism, lambda: mujoco.mj_forward(model, data))
+        return joints
+
+    def _bind(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        mechanism: MechanismParameters,
+        forward: Callable[[], None],
+    ) -> None:
+        self.model, self.data, self._forward = model, data, forward
+        self.mechanism = mechanism
         joints = PSI_JOINTS + DELTA_JOINTS
-        self._q = np.array([m.joint(j).qposadr[0] for j in joints])
-        self._v = np.array([m.joint(j).dofadr[0] for j in joints])
-        self._actuators = np.array([m.actuator(a).id for a in MECHANISM_ACTUATORS])
+        self._q = np.array([model.joint(j).qposadr[0] for j in joints])
+        self._v = np.array([model.joint(j).dofadr[0] for j in joints])
+        self._actuators = np.array([model.actuator(a).id for a in MECHANISM_ACTUATORS])
         # The hinges measure ψᵢ − ψ₀ (zero at the nominal pose).
-        self._offset = np.array([self.mechanism.nominal_angle] * 2 + [0.0, 0.0])
+        self._offset = np.array([mechanism.nominal_angle] * 2 + [0.0, 0.0])
 
     def positions(self) -> FloatArray:
-        return self.sim.data.qpos[self._q] + self._offset
+        return self.data.qpos[self._q] + self._offset
 
     def rates(self) -> FloatArray:
-        return self.sim.data.qvel[self._v].copy()
+        return self.data.qvel[self._v].copy()
 
     def set_positions(self, values: FloatArray) -> None:
         """Place the mechanism at consistent (ψ₁, ψ₂, δ₁, δ₂) (at rest) and recompute the
@@ -87,15 +106,14 @@ class MechanismJoints:
         pose, closure = forward_kinematics(self.mechanism, joints)
         if abs(closure) > 1e-9:
             raise ValueError(f"values: the loop does not close ({closure:.3g} m); use inverse_kinematics")
-        m = self.sim.model
         for name, value in joint_positions(self.mechanism, joints, pose.B).items():
-            self.sim.data.qpos[m.joint(name).qposadr[0]] = value
-        self.sim.data.qvel[self._v] = 0.0
-        self.sim.forward()
+            self.data.qpos[self.model.joint(name).qposadr[0]] = value
+        self.data.qvel[self._v] = 0.0
+        self._forward()
 
     def apply(self, efforts: FloatArray) -> None:
         """Set the four actuators' controls (τ_ψ₁, τ_ψ₂ [N m], F_δ₁, F_δ₂ [N])."""
-        self.sim.data.ctrl[self._actuators] = efforts
+        self.data.ctrl[self._actuators] = efforts
 
 
 @dataclass

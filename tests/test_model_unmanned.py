@@ -15,9 +15,9 @@ from bikesim.model_unmanned import (
     MECHANISM_ACTUATORS,
     PLATFORM,
     build_unmanned_spec,
-    joint_positions,
 )
 from bikesim.parameters import CRESCENDO
+from bikesim.unmanned import MechanismJoints
 
 MECH = MechanismParameters()
 
@@ -25,12 +25,6 @@ MECH = MechanismParameters()
 def _model(fixed: bool = True) -> tuple[mujoco.MjModel, mujoco.MjData]:
     m = build_unmanned_spec(CRESCENDO, MECH, fixed_frame=fixed).compile()
     return m, mujoco.MjData(m)
-
-
-def _set_pose(m: mujoco.MjModel, d: mujoco.MjData, pose: Pose) -> None:
-    for name, value in joint_positions(MECH, inverse_kinematics(MECH, pose), pose.B).items():
-        d.qpos[m.joint(name).qposadr[0]] = value
-    mujoco.mj_forward(m, d)
 
 
 def test_structure() -> None:
@@ -121,7 +115,7 @@ def test_force_map_balances_an_external_wrench_in_mujoco(pose: Pose) -> None:
     is not exactly zero: the check is on the forces)."""
     m, d = _model()
     m.opt.gravity[:] = 0.0
-    _set_pose(m, d, pose)
+    MechanismJoints.on(m, d, MECH).set_positions(inverse_kinematics(MECH, pose).as_array())
     wrench = np.array([30.0, -20.0, 4.0])  # F_p [N], F_q [N], M [N m] (sense of B)
     efforts = efforts_for_wrench(MECH, pose, wrench)
     d.ctrl[[m.actuator(a).id for a in MECHANISM_ACTUATORS]] = efforts

@@ -44,7 +44,7 @@ from bikesim.mechanism import MechanismParameters, Pose
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.mechanism_dynamics import MechanismKinematics
 from bikesim.reference.nonlinear import Pose as BicyclePose
-from bikesim.reference.nonlinear import Torques, WhippleModel, _cross
+from bikesim.reference.nonlinear import Torques, WhippleModel, _cross, _skew
 from bikesim.states import UprightState
 
 FloatArray = NDArray[np.float64]
@@ -66,11 +66,6 @@ INDEPENDENT_COORDINATES = (X, Y, PSI, PHI, DELTA, THETA_R, THETA_F, 13, 14, 15)
 
 #: Planar (p, q) → rear frame (paper axes): p along y, q along −z.
 _PLANE = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, -1.0]])
-
-
-def _skew(a: FloatArray) -> FloatArray:
-    x, y, z = a.tolist()
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
 class UnmannedBicycleModel:

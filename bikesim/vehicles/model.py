@@ -36,6 +36,7 @@ from bikesim.conventions import WHEEL_AXIS_MUJOCO, point_to_mujoco
 from bikesim.model import (
     ModelOptions,
     add_floor,
+    add_joint_motor,
     format_vector,
     full_precision_xml,
     new_rolling_spec,
@@ -250,13 +251,7 @@ def build_vehicle_spec(params: VehicleParameters, options: VehicleOptions | None
             ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
         )
     for wheel_name in p.driven_wheels:
-        spec.add_actuator(
-            name=drive_motor(wheel_name),
-            target=spin_joint(wheel_name),
-            trntype=mujoco.mjtTrn.mjTRN_JOINT,
-            ctrlrange=[-o.drive_torque_limit, o.drive_torque_limit],
-            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
-        )
+        add_joint_motor(spec, drive_motor(wheel_name), spin_joint(wheel_name), o.drive_torque_limit)
     return spec
 
 
