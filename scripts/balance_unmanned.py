@@ -3,7 +3,7 @@ steer plus tilt keep it upright and on a heading for 60 s; without control it fa
 
 Crescendo riderless bicycle with the default mechanism, exact contact mode (and the fast mode
 for the controlled run), starting upright-ish at φ = 0.05 rad and 2 m/s, heading target
-0.5 rad.  Controller: :class:`bikesim.unmanned.UnmannedRideController` (LQR designed on the
+0.5 rad.  Controller: :class:`bikesim.control.unmanned.UnmannedRideController` (LQR designed on the
 frozen-mechanism Whipple model).  Writes docs/results/unmanned_balance.{json,md} and
 docs/figures/unmanned_balance.png.
 
@@ -23,11 +23,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from bikesim.experiments import unmanned_ride
 from bikesim.mechanism import MechanismParameters
 from bikesim.parameters import CRESCENDO
 from bikesim.reference.linear import eigenvalues
 from bikesim.reference.unmanned import frozen_parameters
+from bikesim.validation.experiments import unmanned_ride
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEED, LEAN0, HEADING = 2.0, 0.05, 0.5
@@ -35,7 +35,7 @@ SAMPLE = 0.01  # [s]
 
 
 def ride(mode: str, control: str, seconds: float) -> dict[str, Any]:
-    """One run (:func:`bikesim.experiments.unmanned_ride`) and its summary figures."""
+    """One run (:func:`bikesim.validation.experiments.unmanned_ride`) and its summary figures."""
     r = unmanned_ride(control, seconds, mode=mode, speed=SPEED, lean=LEAN0, heading=HEADING, sample=SAMPLE)
     late = r.t > 10.0
     return {

@@ -404,7 +404,7 @@ def render(result: dict[str, Any]) -> str:
         "2 ms, so one bikesim step at frame_skip 4 advances 1 ms against Hopper's 8 ms.",
         "",
         f"`{UNMANNED}` realizes its tilt torque in Python at every physics step "
-        "(`bikesim.unmanned.TiltTorqueController`: the platform pose from the forward kinematics, "
+        "(`bikesim.sim.unmanned.TiltTorqueController`: the platform pose from the forward kinematics, "
         "its rates through the Jacobian's pseudo-inverse, minimum-norm efforts of the four mechanism "
         "actuators), also under a zero action (the mechanism holds the load), so its env step costs "
         "frame_skip × (raw `mj_step` + that Python) and its overhead ratio is far above the plain "

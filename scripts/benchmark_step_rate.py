@@ -19,10 +19,11 @@ from pathlib import Path
 
 import mujoco
 
-from bikesim.experiments import step_rate
 from bikesim.mechanism import MechanismParameters
 from bikesim.parameters import CRESCENDO
 from bikesim.sim import Simulation
+from bikesim.sim.modes import MODES
+from bikesim.validation.experiments import step_rate
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -33,9 +34,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = parser.parse_args(argv)
-    rates = {mode: step_rate(mode=mode, steps=args.steps, repeats=args.repeats) for mode in ("fast", "exact")}
+    rates = {mode: step_rate(mode=mode, steps=args.steps, repeats=args.repeats) for mode in MODES}
     plain, unmanned = {}, {}
-    for mode in ("fast", "exact"):
+    for mode in MODES:
         plain[mode] = step_rate(CRESCENDO, mode=mode, steps=args.steps, repeats=args.repeats)
         unmanned[mode] = step_rate(
             CRESCENDO, mode=mode, steps=args.steps, repeats=args.repeats, mechanism=MechanismParameters()
@@ -51,10 +52,10 @@ def main(argv: list[str] | None = None) -> int:
         "mujoco": mujoco.__version__,
         "machine": platform.processor() or platform.machine(),
     }
-    for mode in ("fast", "exact"):
+    for mode in MODES:
         print(f"{mode:5s} mode: {rates[mode]:10.0f} steps/s (one thread)")
     print(f"exact/fast ratio: {result['exact_over_fast']:.3f}")
-    for mode in ("fast", "exact"):
+    for mode in MODES:
         print(
             f"unmanned {mode:5s}: {unmanned[mode]:10.0f} steps/s, "
             f"{unmanned[mode] / plain[mode]:.3f} × the plain Crescendo's {plain[mode]:.0f}"

@@ -13,8 +13,8 @@ from pathlib import Path
 
 from bikesim.mechanism import MechanismParameters
 from bikesim.model import write_assets
-from bikesim.model_unmanned import write_unmanned_assets
-from bikesim.names import ASSETS_DIR
+from bikesim.model.names import ASSETS_DIR
+from bikesim.model.unmanned import write_unmanned_assets
 from bikesim.parameters import BENCHMARK, CRESCENDO
 
 

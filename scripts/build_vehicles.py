@@ -12,7 +12,8 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
-from bikesim.vehicles.model import VEHICLE_ASSETS_DIR, write_vehicle_assets
+from bikesim.vehicles.model import write_vehicle_assets
+from bikesim.vehicles.names import VEHICLE_ASSETS_DIR
 from bikesim.vehicles.parameters import VEHICLE_PRESETS
 
 

@@ -15,7 +15,7 @@ succeeds when it is not terminated (no fall) within its 1000 control steps (10 s
 
 ``--standstill`` (unmanned bicycle only) evaluates instead the standstill task: target speed
 0, ``lock_steer=True``, a uniform initial lean in ±``--standstill-lean`` from rest, the tilt
-torque alone from :class:`bikesim.unmanned.StandstillTiltController` versus zero action, plus
+torque alone from :class:`bikesim.control.unmanned.StandstillTiltController` versus zero action, plus
 one episode of each from rest at each fixed lean of ``--standstill-probes`` (around the
 recovery bound), and writes ``controllers_unmanned_standstill.*``.
 """
@@ -38,12 +38,14 @@ import numpy as np
 
 import bikesim  # noqa: F401  (registers bikesim/Bicycle-v0)
 from bikesim.control import DEFAULT_Q, DEFAULT_R, BicyclePolicy, HeadingController, ZeroPolicy, run_episode
+from bikesim.control.unmanned import StandstillTiltController
 from bikesim.mechanism import MechanismParameters, workspace_travel
 from bikesim.parameters import resolve_parameters
 from bikesim.reference import critical_speeds, eigenvalues
-from bikesim.reference.unmanned import frozen_parameters, standstill_lean_model
+from bikesim.reference.standstill import standstill_lean_model, standstill_tilt_model
+from bikesim.reference.unmanned import frozen_parameters
+from bikesim.sim.modes import MODES
 from bikesim.states import UprightState
-from bikesim.unmanned import StandstillTiltController, standstill_tilt_model
 
 RESULTS = Path(__file__).resolve().parent.parent / "docs" / "results"
 #: Issue floor: LQR balance success at every evaluated speed.
@@ -317,7 +319,7 @@ def _standstill_markdown(report: dict[str, Any]) -> str:
         "a task-space PD, so the recovery bound of `standstill_lean_model` for a platform *shift* "
         f"(|β_u| U / Σmh = {b['shift_bound']:.4f} rad with U = {b['shift_travel']:.3f} m, "
         "`docs/results/standstill_bound.md`) does not apply. The same argument along B "
-        "(`bikesim.unmanned.StandstillTiltModel`: e = Σ M₀ⱼ qⱼ, ë = λ² e + g Σ βⱼ qⱼ) bounds the "
+        "(`bikesim.reference.standstill.StandstillTiltModel`: e = Σ M₀ⱼ qⱼ, ë = λ² e + g Σ βⱼ qⱼ) bounds the "
         f"recoverable lean by |β_B| B_max / Σmh = {abs(b['beta_rotation']):.4f} × "
         f"{b['rotation_travel']:.3f} / {b['mass_height']:.2f} = **{b['rotation_bound']:.4f} rad** "
         f"(β_B = {b['beta_rotation']:+.4f} kg m/rad; "
@@ -437,7 +439,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--env", default="bikesim/Bicycle-v0", help="gymnasium id of a bikesim environment")
     parser.add_argument("--params", default="benchmark", help="preset name or .toml/.json file")
-    parser.add_argument("--mode", default="fast", choices=("fast", "exact"), help="contact mode")
+    parser.add_argument("--mode", default="fast", choices=MODES, help="contact mode")
     parser.add_argument("--speeds", type=float, nargs="+", default=[float(v) for v in range(2, 11)])
     parser.add_argument("--episodes", type=int, default=100, help="LQR balance episodes per speed")
     parser.add_argument(

@@ -19,14 +19,14 @@ from typing import Any
 
 import numpy as np
 
-from bikesim.compare import regression_report
-from bikesim.experiments import reference_rhs_rate, steady_turn_solve_times
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import canonical_matrices, critical_speeds, published
 from bikesim.reference.benchmarks import basu_mandal_accelerations, linearized_matrices
 from bikesim.reference.simulate import ReferenceSimulator
 from bikesim.reference.steady_turn import SteadyTurnSolver
 from bikesim.states import UprightState
+from bikesim.validation.experiments import reference_rhs_rate, steady_turn_solve_times
+from bikesim.validation.regression import regression_report
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "docs" / "results"

@@ -14,7 +14,7 @@ rewrites the tables section of ``docs/rolling_contact.md``:
 * the fast mode's integrators at the default timestep;
 * which eigenvalue carries the error at 10 m/s.
 
-Eigenvalue errors are :func:`bikesim.analysis.max_eigenvalue_error` over
+Eigenvalue errors are :func:`bikesim.validation.errors.max_eigenvalue_error` over
 0.5–10 m/s in steps of 0.5 m/s against the linear reference.
 """
 
@@ -29,13 +29,14 @@ from typing import Any
 
 import numpy as np
 
-from bikesim.analysis import eigenvalue_relative_errors, max_eigenvalue_error, relative_difference
-from bikesim.experiments import kick_run, step_rate
-from bikesim.identify import Identifier
 from bikesim.model import ModelOptions
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import critical_speeds, eigenvalues
-from bikesim.stability import critical_speeds_of
+from bikesim.reference.stability import critical_speeds_of
+from bikesim.sim.modes import MODES
+from bikesim.validation.errors import eigenvalue_relative_errors, max_eigenvalue_error, relative_difference
+from bikesim.validation.experiments import kick_run, step_rate
+from bikesim.validation.identify import Identifier
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "results"
 SPEEDS = np.arange(0.5, 10.01, 0.5)
@@ -66,7 +67,7 @@ def timestep_table(duration: float) -> list[dict[str, Any]]:
     rows = []
     for dt in TIMESTEPS:
         opts = options_for(dt)
-        for mode in ("fast", "exact"):
+        for mode in MODES:
             run = kick_run(
                 BENCHMARK, mode=mode, options=opts, duration=duration, sample_every=1 if mode == "fast" else 4
             )
@@ -151,7 +152,7 @@ def integrator_table(duration: float) -> list[dict[str, Any]]:
 def per_root_at(speed: float, options: ModelOptions) -> dict[str, Any]:
     ref = eigenvalues(BENCHMARK, [speed])[0]
     out: dict[str, Any] = {"speed": speed, "reference": [[z.real, z.imag] for z in ref]}
-    for mode in ("fast", "exact"):
+    for mode in MODES:
         for method in ("continuous", "step"):
             ident = Identifier(BENCHMARK, mode=mode, options=options, method=method)
             got = ident.eigenvalues(speed).eigenvalues

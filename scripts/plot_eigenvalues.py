@@ -17,9 +17,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from bikesim.identify import identified_eigenvalues
 from bikesim.parameters import resolve_parameters
 from bikesim.reference import critical_speeds, eigenvalues
+from bikesim.validation.identify import identified_eigenvalues
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "figures" / "eigenvalues.png"
 

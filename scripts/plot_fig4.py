@@ -18,8 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from bikesim.compare import TRAJECTORY_CASES, compare_trajectory, reference_trajectory
 from bikesim.parameters import resolve_parameters
+from bikesim.validation.regression import TRAJECTORY_CASES, compare_trajectory, reference_trajectory
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "figures" / "fig4_lean_steer.png"
 SAMPLE = 0.01  # s, the comparison grid

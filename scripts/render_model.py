@@ -14,7 +14,7 @@ from pathlib import Path
 import imageio.v3 as iio
 import mujoco
 
-from bikesim.names import ASSETS_DIR
+from bikesim.model.names import ASSETS_DIR
 from bikesim.sim import Simulation, UprightState
 
 

@@ -7,7 +7,7 @@ drive force ramps its speed; at some lateral acceleration a_y = u r an axle star
 slide.  Three answers are put side by side:
 
 * the closed form of :func:`bikesim.vehicles.sliding.circle_onset` (exact onset);
-* the §V model simulated by :func:`bikesim.vehicles.sliding.simulate` through the onset;
+* the §V model simulated by :func:`bikesim.vehicles.sliding_sim.simulate` through the onset;
 * MuJoCo (:class:`bikesim.vehicles.VehicleSimulation`, fast contact mode).
 
 Two cases: a slow ramp (the seed's free-rolling wheels in the limit; the front slides
@@ -48,10 +48,10 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from bikesim.vehicles import VEHICLE_PRESETS, VehicleParameters, VehicleSimulation
+from bikesim.vehicles import VEHICLE_PRESETS, VehicleParameters, VehicleSimulation, sliding_sim
 from bikesim.vehicles import sliding as sl
 from bikesim.vehicles.kinematics import ackermann_for_steer
-from bikesim.vehicles.model import CHASSIS
+from bikesim.vehicles.names import CHASSIS
 
 FloatArray = NDArray[np.float64]
 ROOT = Path(__file__).resolve().parent.parent
@@ -189,7 +189,7 @@ def contact_forces(sim: VehicleSimulation) -> tuple[FloatArray, FloatArray]:
 def run_model(
     p: sl.SingleTrackParameters, steer: float, speed0: float, drive: float, t_end: float, sample_dt: float
 ) -> dict[str, FloatArray]:
-    run = sl.simulate(p, sl.rolling_velocity(p, speed0, steer), t_end, steer, drive, dt=sample_dt)
+    run = sliding_sim.simulate(p, sl.rolling_velocity(p, speed0, steer), t_end, steer, drive, dt=sample_dt)
     full = p.friction * np.array([p.front_load, p.rear_load])
     return {
         "t": run.t,

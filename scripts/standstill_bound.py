@@ -19,7 +19,7 @@ from typing import Any
 
 from bikesim.mechanism import MechanismParameters, workspace_travel
 from bikesim.parameters import CRESCENDO
-from bikesim.reference.unmanned import standstill_lean_model
+from bikesim.reference.standstill import standstill_lean_model
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "results"
 DEMO_LEAN = 0.05  # [rad], issue #4's standstill demonstration

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from bikesim.compare_unmanned import static_balance_residual
 from bikesim.mechanism import MechanismParameters, Pose, in_workspace
 from bikesim.parameters import CRESCENDO
+from bikesim.validation.unmanned import static_balance_residual
 
 OUT = Path(__file__).resolve().parent.parent / "docs" / "results"
 

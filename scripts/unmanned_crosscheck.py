@@ -26,7 +26,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from bikesim.compare_unmanned import (
+from bikesim.mechanism import MechanismParameters, Pose
+from bikesim.parameters import CRESCENDO
+from bikesim.states import UprightState
+from bikesim.validation.unmanned import (
     RIDING_MOTION,
     WELDED_MOTION,
     PlatformMotion,
@@ -35,9 +38,6 @@ from bikesim.compare_unmanned import (
     compare_welded,
     static_pose_check,
 )
-from bikesim.mechanism import MechanismParameters, Pose
-from bikesim.parameters import CRESCENDO
-from bikesim.states import UprightState
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT, FIGURES = ROOT / "docs" / "results", ROOT / "docs" / "figures"

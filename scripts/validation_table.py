@@ -18,16 +18,21 @@ from typing import Any
 
 import numpy as np
 
-from bikesim.analysis import max_eigenvalue_error, relative_difference
-from bikesim.compare import TRAJECTORY_CASES, compare_trajectory, compare_turn, reference_trajectory
-from bikesim.experiments import kick_run, reference_rhs_rate, steady_turn_solve_times, step_rate
-from bikesim.identify import identified_critical_speeds, identified_eigenvalues
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import canonical_matrices, critical_speeds, eigenvalues, published
 from bikesim.reference.benchmarks import basu_mandal_accelerations, linearized_matrices
 from bikesim.reference.simulate import ReferenceSimulator
 from bikesim.reference.steady_turn import SteadyTurnSolver
 from bikesim.states import UprightState
+from bikesim.validation.errors import max_eigenvalue_error, relative_difference
+from bikesim.validation.experiments import kick_run, reference_rhs_rate, steady_turn_solve_times, step_rate
+from bikesim.validation.identify import identified_critical_speeds, identified_eigenvalues
+from bikesim.validation.regression import (
+    TRAJECTORY_CASES,
+    compare_trajectory,
+    compare_turn,
+    reference_trajectory,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "docs" / "results"

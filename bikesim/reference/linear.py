@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikesim.parameters import WhippleParameters
-from bikesim.stability import critical_speeds_of
+from bikesim.reference.stability import critical_speeds_of
 
 #: State vector of :func:`state_space`, and units.
 STATES = (("phi", "rad"), ("delta", "rad"), ("phidot", "rad/s"), ("deltadot", "rad/s"))

@@ -21,7 +21,7 @@ has a planar centre-of-mass position r_k(q_m), a planar rotation θ_k (counter-c
 from p towards q: ψ₁ for branch 1, π − ψ₂ for branch 2, −B for the platform and the load)
 and an inertia tensor α_k I + β_k a_k a_kᵀ about its centre, a_k the in-plane symmetry
 axis (the bar, the platform line; the cube load is isotropic) — the tensors
-:mod:`bikesim.model_unmanned` gives MuJoCo.
+:mod:`bikesim.model.unmanned` gives MuJoCo.
 
 Eq. (47) is garbled in the seed's text; reconstructed, it is Lagrange's equations of the
 first kind, ``d/dt ∂T/∂q̇ − ∂T/∂q + ∂V/∂q = Q + Φ_qᵀ λ``.  With T = ½ q̇ᵀ M q̇ assembled from

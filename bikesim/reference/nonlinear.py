@@ -44,6 +44,10 @@ Reconstructions and deviations from the seed (its equations are garbled in the t
   ``p = c + r R_K (sin α, 0, cos α)``, tangency ``(R_K (cos α, 0, −sin α))_z = 0``,
   no-slip ``(v_c + ω_wheel × (p − c))_{x,y} = 0``) rather than expanded in Euler angles.
 
+The module is one cohesive formula set — kinematics, constraints, their Jacobian and bias,
+mass matrix and forces of one model, each used by the next — and is kept in one file on
+purpose (its integration, steady turns and benchmarks are separate modules).
+
 References
 ----------
 C.-K. Chen, T.-S. Dao, C.-K. Yang, J. Mech. Sci. Tech. 19 (2005) 377–387,

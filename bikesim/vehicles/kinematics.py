@@ -24,6 +24,9 @@ ground line through the contact point perpendicular to the heading.  With headin
 The least-squares instant rotation centre (IRC) minimises ``Σ (h_i · (p − c_i))²``; its
 RMS value is the *residual*, zero (to round-off) when a common point exists.
 
+One cohesive formula set — the wheel layouts of §IV.C–F and the relations above applied to
+them — kept in one file on purpose; nothing here imports mujoco.
+
 Reference
 ---------
 S. Feve, A. Huret, *Vehicle steering study*, degree project, ENIM / Georgia Institute of

@@ -42,88 +42,20 @@ from bikesim.model import (
     new_rolling_spec,
     scene_xml_of,
 )
-from bikesim.names import ASSETS_DIR
 from bikesim.parameters import ParameterError
+from bikesim.vehicles import names
 from bikesim.vehicles.parameters import KINDS, VehicleParameters
 
 __all__ = [
-    "ARTICULATION",
-    "CHASSIS",
-    "FLOOR",
-    "FRONT_UNIT",
-    "VEHICLE_ASSETS_DIR",
-    "WHEEL_RIG",
     "VehicleOptions",
     "add_vehicle_scene",
     "build_vehicle_scene_spec",
     "build_vehicle_spec",
     "build_wheel_rig_spec",
-    "drive_motor",
-    "scene_file",
-    "spin_joint",
-    "steer_actuator",
-    "steer_joint",
-    "tyre_geom",
-    "vehicle_file",
     "vehicle_scene_xml",
     "vehicle_xml",
-    "wheel_body",
     "write_vehicle_assets",
 ]
-
-#: The committed model folder of the vehicles.
-VEHICLE_ASSETS_DIR = ASSETS_DIR / "vehicles"
-
-# Names of the MJCF elements that code looks up.
-CHASSIS = "chassis"
-"""The chassis body and its free joint (articulated: the rear unit)."""
-FRONT_UNIT = "front_unit"
-ARTICULATION = "articulation"
-"""The articulated vehicle's hinge and its position actuator."""
-FLOOR = "floor"
-TRACKING_CAMERA = "track"
-TOP_CAMERA = "top"
-WHEEL_RIG = "rig"
-"""The lone wheel of :func:`build_wheel_rig_spec` (its body, spin joint and tyre names)."""
-
-
-def wheel_body(wheel: str) -> str:
-    return f"{wheel}_wheel"
-
-
-def spin_joint(wheel: str) -> str:
-    """The wheel's hinge about its axle; a positive rate rolls forward."""
-    return f"{wheel}_spin"
-
-
-def steer_joint(steer: str) -> str:
-    """The hinge of a steer input of :attr:`VehicleParameters.steer_names`."""
-    return ARTICULATION if steer == ARTICULATION else f"{steer}_steer"
-
-
-def steer_actuator(steer: str) -> str:
-    """The position actuator of a steer input (the same name as its joint)."""
-    return steer_joint(steer)
-
-
-def drive_motor(wheel: str) -> str:
-    """The torque motor of a driven wheel."""
-    return f"{wheel}_drive"
-
-
-def tyre_geom(wheel: str) -> str:
-    return f"{wheel}_tyre"
-
-
-def vehicle_file(kind: str) -> Path:
-    """The committed MJCF of a kind, ``assets/vehicles/<kind>.xml``."""
-    return VEHICLE_ASSETS_DIR / f"{kind}.xml"
-
-
-def scene_file(kind: str) -> Path:
-    """The committed scene of a kind, ``assets/vehicles/scene_<kind>.xml``."""
-    return VEHICLE_ASSETS_DIR / f"scene_{kind}.xml"
-
 
 _DEFAULTS = ModelOptions()
 
@@ -196,8 +128,8 @@ def build_vehicle_spec(params: VehicleParameters, options: VehicleOptions | None
     spec = _new_spec(p, o, p.kind)
 
     r = p.wheel_radius
-    chassis = spec.worldbody.add_body(name=CHASSIS, pos=[0.0, 0.0, r])
-    chassis.add_freejoint(name=CHASSIS)
+    chassis = spec.worldbody.add_body(name=names.CHASSIS, pos=[0.0, 0.0, r])
+    chassis.add_freejoint(name=names.CHASSIS)
     _inertial(
         chassis,
         p.chassis_mass,
@@ -208,7 +140,7 @@ def build_vehicle_spec(params: VehicleParameters, options: VehicleOptions | None
     front_end = p.hitch_x if p.kind == "articulated" else p.wheelbase
     _box(chassis, visual, "chassis_body", -r, front_end + r, p.track - p.wheel_width - 0.02, p.com_height - r)
     chassis.add_camera(
-        name=TRACKING_CAMERA,
+        name=names.TRACKING_CAMERA,
         mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
         pos=[-3.0, -4.0, 2.5],
         xyaxes=[0.8, -0.6, 0.0, 0.3, 0.4, 0.866],
@@ -221,8 +153,8 @@ def build_vehicle_spec(params: VehicleParameters, options: VehicleOptions | None
             spec, chassis, p, o, wheel.name, point_to_mujoco(wheel.x, wheel.y, 0.0), wheel.name in steered
         )
     if p.kind == "articulated":
-        unit = chassis.add_body(name=FRONT_UNIT, pos=[p.hitch_x, 0.0, 0.0])
-        unit.add_joint(name=ARTICULATION, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, 0.0, -1.0])
+        unit = chassis.add_body(name=names.FRONT_UNIT, pos=[p.hitch_x, 0.0, 0.0])
+        unit.add_joint(name=names.ARTICULATION, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, 0.0, -1.0])
         _inertial(
             unit,
             p.front_mass,
@@ -240,8 +172,8 @@ def build_vehicle_spec(params: VehicleParameters, options: VehicleOptions | None
         gain = steer_inertia(p, steer) * o.steer_bandwidth**2
         damping = 2.0 * steer_inertia(p, steer) * o.steer_bandwidth
         spec.add_actuator(
-            name=steer_actuator(steer),
-            target=steer_joint(steer),
+            name=names.steer_actuator(steer),
+            target=names.steer_joint(steer),
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
             gaintype=mujoco.mjtGain.mjGAIN_FIXED,
             gainprm=[gain] + [0.0] * 9,
@@ -251,7 +183,9 @@ def build_vehicle_spec(params: VehicleParameters, options: VehicleOptions | None
             ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
         )
     for wheel_name in p.driven_wheels:
-        add_joint_motor(spec, drive_motor(wheel_name), spin_joint(wheel_name), o.drive_torque_limit)
+        add_joint_motor(
+            spec, names.drive_motor(wheel_name), names.spin_joint(wheel_name), o.drive_torque_limit
+        )
     return spec
 
 
@@ -273,7 +207,7 @@ def _new_spec(p: VehicleParameters, o: VehicleOptions, name: str) -> mujoco.MjSp
 def steer_inertia(p: VehicleParameters, steer: str) -> float:
     """Inertia about a steer axis of what it turns [kg m²]: a wheel about its vertical
     diameter, or (articulation) the front unit and its wheels about the hinge."""
-    if steer != ARTICULATION:
+    if steer != names.ARTICULATION:
         return p.wheel_inertia_diameter
     arm = p.wheelbase - p.hitch_x
     unit = p.front_izz + p.front_mass * (p.front_com_x - p.hitch_x) ** 2
@@ -316,14 +250,16 @@ def _add_wheel(
     steered: bool,
 ) -> None:
     """A wheel centred at ``centre`` (parent frame, MuJoCo axes), spinning about +y."""
-    wheel = parent.add_body(name=wheel_body(name), pos=np.asarray(centre, dtype=float))
+    wheel = parent.add_body(name=names.wheel_body(name), pos=np.asarray(centre, dtype=float))
     if steered:
-        wheel.add_joint(name=steer_joint(name), type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, 0.0, -1.0])
-    wheel.add_joint(name=spin_joint(name), type=mujoco.mjtJoint.mjJNT_HINGE, axis=WHEEL_AXIS_MUJOCO)
+        wheel.add_joint(name=names.steer_joint(name), type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, 0.0, -1.0])
+    wheel.add_joint(name=names.spin_joint(name), type=mujoco.mjtJoint.mjJNT_HINGE, axis=WHEEL_AXIS_MUJOCO)
     d = p.wheel_inertia_diameter
     _inertial(wheel, p.wheel_mass, [0.0, 0.0, 0.0], (d, p.wheel_inertia_axle, d))
     r, half = p.wheel_radius, 0.5 * p.wheel_width
-    wheel.add_geom(default=spec.find_default("tyre"), name=tyre_geom(name), size=[r, o.tyre_half_width, r])
+    wheel.add_geom(
+        default=spec.find_default("tyre"), name=names.tyre_geom(name), size=[r, o.tyre_half_width, r]
+    )
     wheel.add_geom(
         default=spec.find_default("visual"),
         name=f"{name}_rim",
@@ -353,9 +289,9 @@ def add_vehicle_scene(
 
 
 def _add_floor(spec: mujoco.MjSpec, p: VehicleParameters) -> None:
-    world = add_floor(spec, FLOOR, light_height=10.0)
+    world = add_floor(spec, names.FLOOR, light_height=10.0)
     world.add_camera(
-        name=TOP_CAMERA, pos=[0.5 * p.wheelbase, 0.0, 12.0], xyaxes=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+        name=names.TOP_CAMERA, pos=[0.5 * p.wheelbase, 0.0, 12.0], xyaxes=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
     )
 
 
@@ -363,9 +299,9 @@ def _add_pair(spec: mujoco.MjSpec, p: VehicleParameters, o: VehicleOptions, whee
     """The explicit tyre–floor contact of one wheel: condim 3, Coulomb friction ``p.friction``."""
     f = p.friction
     spec.add_pair(
-        name=f"{tyre_geom(wheel)}_floor",
-        geomname1=tyre_geom(wheel),
-        geomname2=FLOOR,
+        name=f"{names.tyre_geom(wheel)}_floor",
+        geomname1=names.tyre_geom(wheel),
+        geomname2=names.FLOOR,
         condim=3,
         friction=[f, f, 0.0, 0.0, 0.0],
         solref=[o.solref_normal, 1.0],
@@ -385,7 +321,7 @@ def build_wheel_rig_spec(params: VehicleParameters, options: VehicleOptions | No
     """
     p, o = params, options or VehicleOptions()
     spec = _new_spec(p, o, "wheel rig")
-    wheel = spec.worldbody.add_body(name=wheel_body(WHEEL_RIG), pos=[0.0, 0.0, p.wheel_radius])
+    wheel = spec.worldbody.add_body(name=names.wheel_body(names.WHEEL_RIG), pos=[0.0, 0.0, p.wheel_radius])
     for name, kind, axis in (
         ("rig_x", mujoco.mjtJoint.mjJNT_SLIDE, [1.0, 0.0, 0.0]),
         ("rig_y", mujoco.mjtJoint.mjJNT_SLIDE, [0.0, 1.0, 0.0]),
@@ -393,15 +329,19 @@ def build_wheel_rig_spec(params: VehicleParameters, options: VehicleOptions | No
         ("rig_yaw", mujoco.mjtJoint.mjJNT_HINGE, [0.0, 0.0, -1.0]),
     ):
         wheel.add_joint(name=name, type=kind, axis=axis)
-    wheel.add_joint(name=spin_joint(WHEEL_RIG), type=mujoco.mjtJoint.mjJNT_HINGE, axis=WHEEL_AXIS_MUJOCO)
+    wheel.add_joint(
+        name=names.spin_joint(names.WHEEL_RIG), type=mujoco.mjtJoint.mjJNT_HINGE, axis=WHEEL_AXIS_MUJOCO
+    )
     d = p.wheel_inertia_diameter
     _inertial(wheel, p.wheel_mass, [0.0, 0.0, 0.0], (d, p.wheel_inertia_axle, d))
     r = p.wheel_radius
     wheel.add_geom(
-        default=spec.find_default("tyre"), name=tyre_geom(WHEEL_RIG), size=[r, o.tyre_half_width, r]
+        default=spec.find_default("tyre"),
+        name=names.tyre_geom(names.WHEEL_RIG),
+        size=[r, o.tyre_half_width, r],
     )
     _add_floor(spec, p)
-    _add_pair(spec, p, o, WHEEL_RIG)
+    _add_pair(spec, p, o, names.WHEEL_RIG)
     return spec
 
 
@@ -450,7 +390,7 @@ def vehicle_xml(params: VehicleParameters, options: VehicleOptions | None = None
 def vehicle_scene_xml(params: VehicleParameters, options: VehicleOptions | None = None) -> str:
     """``scene_<kind>.xml``: includes ``<kind>.xml`` and adds what :func:`add_vehicle_scene` adds."""
     spec = build_vehicle_scene_spec(params, options)
-    return scene_xml_of(spec, vehicle_file(params.kind).name, f"{params.kind} scene")
+    return scene_xml_of(spec, names.vehicle_file(params.kind).name, f"{params.kind} scene")
 
 
 def write_vehicle_assets(
@@ -463,8 +403,8 @@ def write_vehicle_assets(
         if kind not in presets:
             continue
         p = presets[kind]
-        vehicle = folder / vehicle_file(kind).name
-        scene = folder / scene_file(kind).name
+        vehicle = folder / names.vehicle_file(kind).name
+        scene = folder / names.scene_file(kind).name
         vehicle.write_text(vehicle_xml(p, options), encoding="utf-8")
         scene.write_text(vehicle_scene_xml(p, options), encoding="utf-8")
         out += [vehicle, scene]

@@ -37,19 +37,18 @@ from bikesim.conventions import (
     yaw_roll_pitch_rates,
 )
 from bikesim.parameters import ParameterError
-from bikesim.sim import SimulationDiverged, integration_state, set_integration_state
+from bikesim.sim.modes import check_mode
+from bikesim.sim.physics import Physics, SimulationDiverged
 from bikesim.vehicles.kinematics import (
     Wheel,
     contact_velocities,
     instant_centre,
     wheel_speeds,
 )
-from bikesim.vehicles.model import (
+from bikesim.vehicles.model import VehicleOptions, build_vehicle_scene_spec, build_wheel_rig_spec
+from bikesim.vehicles.names import (
     CHASSIS,
     WHEEL_RIG,
-    VehicleOptions,
-    build_vehicle_scene_spec,
-    build_wheel_rig_spec,
     drive_motor,
     spin_joint,
     steer_actuator,
@@ -60,7 +59,6 @@ from bikesim.vehicles.model import (
 from bikesim.vehicles.parameters import VehicleParameters
 
 __all__ = [
-    "MODES",
     "SimulationDiverged",
     "VehicleSimulation",
     "WheelRig",
@@ -70,7 +68,6 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-MODES = ("fast", "exact")
 #: Motion counts as straight when the zero-velocity point is farther than this many wheelbases
 #: (round-off leaves |ψ̇| ~ 1e-16 rad/s on a straight run).
 STRAIGHT = 1e9
@@ -84,7 +81,7 @@ def zero_velocity_point(
     return -vy / yaw_rate, vx / yaw_rate
 
 
-class VehicleSimulation:
+class VehicleSimulation(Physics):
     """A MuJoCo vehicle built from ``params`` (fast contact mode).
 
     Parameters
@@ -102,13 +99,10 @@ class VehicleSimulation:
     def __init__(
         self, params: VehicleParameters, mode: str = "fast", options: VehicleOptions | None = None
     ) -> None:
-        if mode not in MODES:
-            raise ParameterError(f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
+        self.mode = check_mode(mode)
         self.params = params
-        self.mode = mode
         self.options = options or VehicleOptions()
-        self.model = build_vehicle_scene_spec(params, self.options).compile()
-        self.data = mujoco.MjData(self.model)
+        super().__init__(build_vehicle_scene_spec(params, self.options).compile())
         m = self.model
         self._chassis = m.body(CHASSIS).id
         self._free_q = int(m.jnt_qposadr[m.joint(CHASSIS).id])
@@ -121,7 +115,6 @@ class VehicleSimulation:
         self._steer_act = [m.actuator(steer_actuator(s)).id for s in params.steer_names]
         self._drive_act = [m.actuator(drive_motor(w)).id for w in params.driven_wheels]
         self._tyres = {m.geom(tyre_geom(w)).id: i for i, w in enumerate(params.wheel_names)}
-        self._stale = True
         self.set_state(0.0, None)
         if mode == "exact":
             rows, rank = 3 * len(params.wheel_names), knife_edge_rank(m, self.data)
@@ -130,44 +123,6 @@ class VehicleSimulation:
                 f"wheel); the {params.kind} has {rows} rows of rank {rank} (a rigid chassis: more normal "
                 "rows than out-of-plane freedoms, identical lateral rows on a shared axle); use mode 'fast'"
             )
-
-    # -- stepping -----------------------------------------------------------------------
-
-    @property
-    def timestep(self) -> float:
-        return float(self.model.opt.timestep)
-
-    @property
-    def time(self) -> float:
-        return float(self.data.time)
-
-    def step(self, nstep: int = 1) -> None:
-        """Advance ``nstep`` timesteps with the current controls.
-
-        Raises :class:`~bikesim.sim.SimulationDiverged` on a non-finite state or a MuJoCo warning.
-        """
-        mujoco.mj_step(self.model, self.data, nstep)
-        self._stale = True
-        _check_finite(self.data)
-
-    def forward(self) -> None:
-        """Recompute positions, contacts and velocities of the current state (the trajectory
-        is unchanged, bit for bit)."""
-        mujoco.mj_forward(self.model, self.data)
-        self._stale = False
-
-    def _sync(self) -> None:
-        if self._stale:
-            self.forward()
-
-    def get_state(self) -> FloatArray:
-        """The complete integration state (``mjSTATE_INTEGRATION``); restoring it continues bit for bit."""
-        return integration_state(self.model, self.data)
-
-    def restore_state(self, state: FloatArray) -> None:
-        """Restore a state from :meth:`get_state`."""
-        set_integration_state(self.model, self.data, state)
-        self.forward()
 
     # -- inputs -------------------------------------------------------------------------
 
@@ -380,23 +335,18 @@ class VehicleSimulation:
         return float(self.data.energy[0])
 
 
-class WheelRig:
+class WheelRig(Physics):
     """One vehicle wheel rolling on the floor, kept upright by an ideal guide
     (:func:`~bikesim.vehicles.model.build_wheel_rig_spec`): seed §VI.C's lone wheel."""
 
     def __init__(self, params: VehicleParameters, options: VehicleOptions | None = None) -> None:
         self.params = params
         self.options = options or VehicleOptions()
-        self.model = build_wheel_rig_spec(params, self.options).compile()
-        self.data = mujoco.MjData(self.model)
+        super().__init__(build_wheel_rig_spec(params, self.options).compile())
         m = self.model
         self._x = int(m.jnt_dofadr[m.joint("rig_x").id])
         self._spin = int(m.jnt_dofadr[m.joint(spin_joint(WHEEL_RIG)).id])
         self._z = int(m.jnt_qposadr[m.joint("rig_z").id])
-
-    @property
-    def time(self) -> float:
-        return float(self.data.time)
 
     def set_state(self, speed: float) -> None:
         """At the origin, heading +x, rolling at ``speed`` [m/s] without slip (wheel centre at height r)."""
@@ -405,12 +355,7 @@ class WheelRig:
         mujoco.mj_resetData(self.model, self.data)
         self.data.qvel[self._x] = speed
         self.data.qvel[self._spin] = speed / self.params.wheel_radius
-        mujoco.mj_forward(self.model, self.data)
-
-    def step(self, nstep: int = 1) -> None:
-        """Advance ``nstep`` timesteps (divergence raises, as in :meth:`VehicleSimulation.step`)."""
-        mujoco.mj_step(self.model, self.data, nstep)
-        _check_finite(self.data)
+        self.forward()
 
     def forward_speed(self) -> float:
         """Velocity of the wheel centre along x [m/s]."""
@@ -418,20 +363,9 @@ class WheelRig:
 
     def kinetic_energy(self) -> float:
         """Kinetic energy [J] (translation, spin and yaw of the wheel)."""
-        mujoco.mj_forward(self.model, self.data)
+        self.forward()
         mujoco.mj_energyVel(self.model, self.data)
         return float(self.data.energy[1])
-
-
-def _check_finite(d: mujoco.MjData) -> None:
-    """Raise :class:`~bikesim.sim.SimulationDiverged` on a MuJoCo warning or a non-finite state."""
-    counts = d.warning.number
-    warned = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)] if counts.any() else []
-    if warned or not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
-        raise SimulationDiverged(
-            f"simulation diverged at t = {d.time:.6g} s"
-            + (f" (MuJoCo warnings: {', '.join(warned)})" if warned else " (non-finite state)")
-        )
 
 
 def knife_edge_rank(model: mujoco.MjModel, data: mujoco.MjData) -> int:

@@ -1,0 +1,93 @@
+"""``bikesim equilibria``: steady turns of the nonlinear reference model."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+
+from bikesim.cli.args import NamedParameters, add_command, leans_arg, speed_arg, steer_arg
+from bikesim.cli.output import dumps, json_value, render_table
+
+#: Columns of ``bikesim equilibria``: (key of SteadyTurn.as_dict(), heading, decimals).
+TURN_COLUMNS = (
+    ("lean_deg", "lean [deg]", 6),
+    ("steer_deg", "steer [deg]", 6),
+    ("speed", "v [m/s]", 6),
+    ("steer_torque", "T_delta [N m]", 6),
+    ("pitch_deg", "pitch [deg]", 6),
+    ("yaw_rate", "yaw rate [rad/s]", 6),
+    ("radius_rear", "R rear [m]", 6),
+    ("radius_front", "R front [m]", 6),
+    ("radius_com", "R CoM [m]", 6),
+)
+
+
+def _fixed(x: object, decimals: int) -> str:
+    return f"{x:.{decimals}f}" if isinstance(x, float) else "-"
+
+
+def _cmd_equilibria(args: argparse.Namespace) -> str:
+    from bikesim.reference.steady_turn import SteadyTurnSolver
+
+    named: NamedParameters = args.params
+    solver = SteadyTurnSolver(named.params)
+    leans: list[float] = args.lean
+    if args.speed is not None:
+        given = {"speed": float(args.speed)}
+        condition = f"speed {args.speed!r} m/s"
+    else:
+        given = {"steer": math.radians(args.steer)}
+        condition = f"steer {args.steer!r} deg"
+    turns: list[dict[str, object]] = []
+    for lean_deg in leans:
+        try:
+            with np.errstate(all="ignore"):  # a failed search may divide by zero on its way
+                turn = solver.solve(lean=math.radians(lean_deg), **given)
+        except Exception as exc:
+            reason = " ".join(str(exc).split()) or type(exc).__name__
+            raise RuntimeError(
+                f"no steady turn found at lean {lean_deg!r} deg with {condition}: {reason}"
+            ) from None
+        turns.append({key: json_value(value) for key, value in turn.as_dict().items()})
+    if args.json:
+        return dumps(turns)
+    rows = [[heading for _, heading, _ in TURN_COLUMNS] + ["stable"]]
+    for turn_row in turns:
+        cells = [_fixed(turn_row[key], decimals) for key, _, decimals in TURN_COLUMNS]
+        rows.append([*cells, "yes" if turn_row["stable"] else "no"])
+    header = (
+        f"Steady turns of the nonlinear reference model at {condition}; parameters {named.spec}\n"
+        "angles and yaw rate positive to the right (Meijaard et al. 2007); T_delta holds the turn\n"
+        "R = radius of the path of the rear contact, the front contact, the centre of mass\n"
+        "stable: all roots of the linearization about the turn but the neutral one in the left half-plane"
+    )
+    return header + "\n\n" + render_table(rows, right=[True] * len(rows[0])) + "\n"
+
+
+def add_parsers(commands: argparse._SubParsersAction) -> None:
+    """Register ``equilibria``."""
+    equilibria = add_command(
+        commands,
+        "equilibria",
+        "Steady turns of the nonlinear reference model: at each lean, the steer, speed and steer "
+        "torque that hold it, with a given speed or a given steer angle.",
+        _cmd_equilibria,
+    )
+    equilibria.add_argument(
+        "--lean",
+        required=True,
+        type=leans_arg,
+        metavar="SPEC",
+        help="leans [deg], positive to the right, |lean| < 90: e.g. 5,10,20,30 or -30,-20,..,30",
+    )
+    fixed = equilibria.add_mutually_exclusive_group(required=True)
+    fixed.add_argument("--speed", type=speed_arg, default=None, metavar="V", help="rear contact speed [m/s]")
+    fixed.add_argument(
+        "--steer",
+        type=steer_arg,
+        default=None,
+        metavar="DEG",
+        help="steer angle [deg], positive to the right",
+    )

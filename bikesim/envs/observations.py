@@ -1,0 +1,48 @@
+"""The observation vectors of the bicycle environments: what each entry is, its unit and bounds.
+
+Part of the task specification (with :mod:`bikesim.envs.tasks`): the environments build
+their ``observation_space`` from these tables and fill the vectors in this order, and the
+controllers (:mod:`bikesim.control`) find their inputs here by name, so neither needs the
+other (and nothing here imports gymnasium or mujoco).  Angles and rates follow Meijaard's
+signs: lean, steer and heading positive to the right.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: An observation: (name, unit, low, high).
+Entry = tuple[str, str, float, float]
+
+#: ``bikesim/Bicycle-v0``'s observation vector, in order.  The rate and speed bounds are
+#: physical limits far outside any ridden motion (a 0.35 m wheel at 100 m/s; 100 rad/s of
+#: lean or steer), not clipping values.
+OBSERVATION: tuple[Entry, ...] = (
+    ("lean φ", "rad", -math.pi / 2, math.pi / 2),
+    ("steer δ", "rad", -math.pi, math.pi),
+    ("lean rate φ̇", "rad/s", -100.0, 100.0),
+    ("steer rate δ̇", "rad/s", -100.0, 100.0),
+    ("forward speed v", "m/s", -100.0, 100.0),
+    ("speed error v − v_target", "m/s", -200.0, 200.0),
+    ("yaw rate ψ̇", "rad/s", -100.0, 100.0),
+    ("heading error (target − ψ), wrapped", "rad", -math.pi, math.pi),
+    ("distance to the next waypoint (path task; else 0)", "m", 0.0, 1.0e4),
+)
+
+#: ``bikesim/UnmannedBicycle-v0``'s: the bicycle's observations, then the platform's.
+UNMANNED_OBSERVATION: tuple[Entry, ...] = (
+    *OBSERVATION,
+    ("platform shift u (right > 0)", "m", -1.0, 1.0),
+    ("platform rotation B (right end down > 0)", "rad", -math.pi, math.pi),
+    ("platform shift rate u̇", "m/s", -100.0, 100.0),
+    ("platform rotation rate Ḃ", "rad/s", -1000.0, 1000.0),
+)
+
+
+def observation_index(name: str, table: tuple[Entry, ...] = OBSERVATION) -> int:
+    """The index of the observation called ``name`` in ``table``; ``LookupError`` unless it is
+    there exactly once (a renamed or removed entry fails loudly instead of misreading)."""
+    found = [i for i, entry in enumerate(table) if entry[0] == name]
+    if len(found) != 1:
+        raise LookupError(f"observation {name!r} is not (uniquely) in the observation table")
+    return found[0]

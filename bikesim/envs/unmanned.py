@@ -1,0 +1,173 @@
+"""Gymnasium environment of the unmanned bicycle (``bikesim/UnmannedBicycle-v0``)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from bikesim.envs.bicycle import BicycleEnv, FloatArray
+from bikesim.envs.observations import UNMANNED_OBSERVATION
+from bikesim.mechanism import MechanismParameters, Pose, available_tilt_torque, platform_state
+from bikesim.model import ModelOptions, names
+from bikesim.parameters import WhippleParameters
+from bikesim.reference.unmanned import frozen_parameters
+from bikesim.sim.simulation import Simulation
+from bikesim.sim.unmanned import MechanismJoints, TiltTorqueController, UnmannedSimulation
+from bikesim.sim.unmanned import lock_steer as lock_steer_joint
+from bikesim.states import UprightState
+
+
+class UnmannedBicycleEnv(BicycleEnv):
+    """The riderless bicycle with the 2-RHR tilt mechanism, driven by pedal, steer and tilt torques.
+
+    Everything of :class:`bikesim.envs.bicycle.BicycleEnv` (tasks, rewards, termination, info,
+    rendering, arguments), with the unmanned bicycle (default parameters: the riderless
+    ``crescendo`` preset; mechanism: :class:`bikesim.mechanism.MechanismParameters`).
+
+    ## Action Space
+
+    ``Box(low, high, (3,), float32)``; torques in N m.  Pedal and steer come from their
+    actuators' ``ctrlrange``.  The tilt torque is the moment about the crossbar axis that
+    the mechanism exerts on the platform (positive: right end down, the lean's sense); it is
+    realized at every physics step through the four mechanism actuators (τ_ψ₁, τ_ψ₂, F_δ₁,
+    F_δ₂) by :class:`bikesim.sim.unmanned.TiltTorqueController` (minimum-norm efforts; the
+    platform's position held by a task-space PD, its rotation centred by a 30 N m/rad spring
+    and 3 N m s/rad damper so that a zero command keeps it level), and its range is what
+    those actuators can deliver at the nominal pose while holding the load
+    (:func:`available_tilt_torque`).  The frame feels the tilt torque's reaction while the
+    platform turns; a held torque ends with the platform at rest at B = T / 30 rad.
+
+    | Num | Action                                      | Min | Max | Actuator(s)            | Unit |
+    |-----|---------------------------------------------|-----|-----|------------------------|------|
+    | 0   | pedal torque on the rear wheel (forward > 0)| -50 | 50  | pedal                  | N m  |
+    | 1   | steer torque, frame to fork (right > 0)     | -20 | 20  | steer                  | N m  |
+    | 2   | tilt torque on the platform (right end down)| -T  | T   | the four mechanism ones| N m  |
+
+    T = 34.2 N m for the default mechanism (tau_psi1, tau_psi2, force_delta1, force_delta2).
+
+    ## Observation Space
+
+    ``Box((13,), float64)``: the 9 observations of ``Bicycle-v0``, then
+
+    | Num | Observation                                    | Unit  | Range   |
+    |-----|------------------------------------------------|-------|---------|
+    | 9   | platform shift u (right > 0)                   | m     | ±1      |
+    | 10  | platform rotation B (right end down > 0)       | rad   | ±π      |
+    | 11  | platform shift rate u̇                          | m/s   | ±100    |
+    | 12  | platform rotation rate Ḃ                       | rad/s | ±1000   |
+
+    ## Arguments
+
+    Those of ``Bicycle-v0`` (``params`` defaults to ``"crescendo"``), plus
+
+    | Argument               | Default   | Meaning                                                  |
+    |------------------------|-----------|----------------------------------------------------------|
+    | ``mechanism``          | prototype | :class:`MechanismParameters`                             |
+    | ``lock_steer``         | False     | hold the steer at zero; the steer action is ignored     |
+    | ``initial_lean_range`` | None      | [rad]; start from a uniform lean in ± this (see below)   |
+
+    ``lock_steer=True`` stiffens the steer joint into a lock (:func:`bikesim.sim.unmanned.lock_steer`:
+    its ``STEER_LOCK_STIFFNESS`` = 2·10⁴ N m/rad and ``STEER_LOCK_DAMPING`` = 200 N m s/rad
+    towards δ = 0, MuJoCo joint stiffness and damping, the damper integrated
+    implicitly; ≈ 45 Hz on the front assembly's 0.25 kg m² about the steer axis), with the
+    steer torque set to zero (the ignored steer action still counts in the ``effort`` reward
+    term); in the standstill runs the steer stays within 2e-4 rad of zero.
+
+    With ``initial_lean_range=a`` the episode starts at exactly ``initial_speed`` (default the
+    target speed), steer zero, zero rates and a lean drawn uniformly from [−a, a] (the other
+    reset noise off).  Together with ``target_speed=0`` they pose the standstill task of issue #5
+    (balance at rest, steer locked, by the tilt torque alone; see
+    :class:`bikesim.control.unmanned.StandstillTiltController`).  From rest the tilt torque can
+    recover a lean only below :meth:`bikesim.reference.standstill.StandstillTiltModel.recoverable_lean`
+    (≈ 4.0 mrad for the default mechanism).
+
+    ## Version History
+
+    * v0: initial version; ``lock_steer`` and ``initial_lean_range`` added (defaults unchanged).
+    """
+
+    #: Centring of the platform rotation under the tilt torque [N m/rad], [N m s/rad]: a zero
+    #: command keeps the platform level; a constant one turns it to B = T / stiffness.
+    ROTATION_STIFFNESS = 30.0
+    ROTATION_DAMPING = 3.0
+
+    observation_spec = UNMANNED_OBSERVATION
+    supports_batched_rollout = False  # the tilt torque is realized in Python at every step
+
+    def __init__(
+        self,
+        params: WhippleParameters | str = "crescendo",
+        mechanism: MechanismParameters | None = None,
+        lock_steer: bool = False,
+        initial_lean_range: float | None = None,
+        **kwargs: Any,
+    ) -> None:
+        self.mechanism = mechanism if mechanism is not None else MechanismParameters()
+        if not isinstance(lock_steer, bool):
+            raise ValueError(f"lock_steer: must be True or False, got {lock_steer!r}")
+        super().__init__(params=params, **kwargs)
+        if initial_lean_range is not None and not (
+            isinstance(initial_lean_range, int | float)
+            and not isinstance(initial_lean_range, bool)
+            and 0.0 <= initial_lean_range < self.fall_lean
+        ):
+            raise ValueError(
+                f"initial_lean_range: must be None or a number in [0, fall_lean = {self.fall_lean:g}), "
+                f"got {initial_lean_range!r}"
+            )
+        self._init_kwargs.update(
+            mechanism=self.mechanism, lock_steer=lock_steer, initial_lean_range=initial_lean_range
+        )
+        self.lock_steer = lock_steer
+        self.initial_lean_range = None if initial_lean_range is None else float(initial_lean_range)
+        assert isinstance(self.sim, UnmannedSimulation)  # made by _make_simulation
+        self.joints: MechanismJoints = self.sim.joints
+        self.tilt = TiltTorqueController(
+            self.mechanism,
+            g=self.params.g,
+            kp_rotation=self.ROTATION_STIFFNESS,
+            kd_rotation=self.ROTATION_DAMPING,
+        )
+        self.design_params = frozen_parameters(self.params, self.mechanism)
+        m = self.sim.model
+        self._pedal, self._steer = m.actuator(names.PEDAL).id, m.actuator(names.STEER_MOTOR).id
+        if lock_steer:
+            lock_steer_joint(self.sim)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[FloatArray, dict[str, Any]]:
+        if self.initial_lean_range is None or (options and "initial_state" in options):
+            return super().reset(seed=seed, options=options)
+        gym.Env.reset(self, seed=seed)  # seed self.np_random before drawing the lean
+        lean = float(self.np_random.uniform(-self.initial_lean_range, self.initial_lean_range))
+        state = UprightState(speed=self.initial_speed, lean=lean)
+        return super().reset(options={**(options or {}), "initial_state": state})
+
+    def _make_simulation(self, mode: str, options: ModelOptions) -> Simulation:
+        return UnmannedSimulation(self.params, self.mechanism, mode=mode, options=options)
+
+    def _action_bounds(self) -> tuple[FloatArray, FloatArray]:
+        m = self.sim.model
+        mech = self.mechanism
+        weight = (mech.m_platform + mech.m_load) * self.params.g
+        tilt = available_tilt_torque(mech, Pose(0.0, 0.0, 0.0), weight)
+        ranges = [m.actuator_ctrlrange[m.actuator(a).id] for a in (names.PEDAL, names.STEER_MOTOR)]
+        low = np.array([ranges[0][0], ranges[1][0], -tilt])
+        high = np.array([ranges[0][1], ranges[1][1], tilt])
+        return low, high
+
+    def _actuate(self, action: FloatArray) -> None:
+        d = self.sim.data
+        d.ctrl[self._pedal], d.ctrl[self._steer] = action[0], 0.0 if self.lock_steer else action[1]
+        for _ in range(self.frame_skip):
+            self.joints.apply(
+                self.tilt.efforts(float(action[2]), self.joints.positions(), self.joints.rates())
+            )
+            self.sim.step()
+
+    def _extra_observation(self) -> list[float]:
+        pose, rates, _ = platform_state(self.mechanism, self.joints.positions(), self.joints.rates())
+        return [pose.u, pose.B, float(rates[0]), float(rates[2])]

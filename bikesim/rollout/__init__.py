@@ -1,0 +1,113 @@
+"""Batches of episodes of a bikesim environment, recorded to an ``.npz`` file with a JSON sidecar.
+
+:func:`write_rollouts` (the ``bikesim rollout`` command) runs N episodes of at most T
+control steps of ``bikesim/Bicycle-v0`` (or another id registered with a
+:class:`bikesim.envs.bicycle.BicycleEnv` entry point) under a policy, and writes
+
+* ``PATH`` (``.npz``, compressed) — the arrays below;
+* ``PATH.with_suffix(".json")`` — the sidecar: versions of bikesim, MuJoCo, gymnasium,
+  NumPy and Python, the env id, the keyword arguments given to ``gymnasium.make`` and
+  the resolved settings (mode, task, target speed, timestep, frame skip, control step,
+  step limit), the parameter set (``WhippleParameters.to_dict()``; for the unmanned bicycle
+  also its ``mechanism``, else null), the policy, seed,
+  episodes, steps, which episodes ran on which path, every array's shape, dtype, unit
+  and meaning, and the creation time (UTC, ISO 8601);
+* optionally an ``.mp4`` of episode 0 (``video=``).
+
+Every file is written to a temporary file in its own directory and moved into place with
+``os.replace`` only after the whole run has succeeded, so an interrupted or failed run
+leaves no partial file (and keeps any older file of the same name intact).
+
+File format
+-----------
+N = episodes, T = steps, ``obs_dim`` = 9, ``nu`` = 2 (``bikesim/UnmannedBicycle-v0``:
+13 and 3, the sidecar's ``observation_units`` name them).  Episode ``i`` is reset with seed
+``seed + i``.  ``lengths[i]`` is the number of control steps it actually ran (≤ T; fewer
+when it terminated, or when the env's ``TimeLimit`` truncated it); every float array is
+NaN after the end (``times``/``observations`` from index ``lengths[i] + 1``, the others
+from ``lengths[i]``).  Index 0 of ``times`` and ``observations`` is the reset; index k+1
+follows action k.
+
+=========================  ==================  ========================================================
+array                      shape               unit
+=========================  ==================  ========================================================
+``times``                  (N, T+1)            s (simulation time)
+``observations``           (N, T+1, obs_dim)   rad, rad, rad/s, rad/s, m/s, m/s, rad/s, rad, m
+                                               (:data:`bikesim.envs.bicycle.OBSERVATION`)
+``actions``                (N, T, nu)          N m: [pedal, steer] as given to ``env.step``
+                                               (the env clips them to the action space)
+``rewards``                (N, T)              1 (dimensionless)
+``lengths``                (N,)                steps (int64)
+``terminated``             (N,)                bool: fell (or diverged) at the last step
+``truncated``              (N,)                bool: the env's ``TimeLimit`` ended it; reaching T
+                                               alone sets neither flag
+``info_lean``              (N, T)              rad
+``info_steer``             (N, T)              rad
+``info_speed``             (N, T)              m/s
+``info_heading_error``     (N, T)              rad
+``info_slip``              (N, T)              m/s (largest tyre slip speed)
+``info_energy``            (N, T)              J (kinetic + potential)
+``info_diverged``          (N, T)              1 (0.0 or 1.0; NaN padded)
+``info_time``              (N, T)              s (equal to ``times[:, 1:]``)
+``info_reward_<term>``     (N, T)              1, for each term of :mod:`bikesim.envs.tasks`: alive, lean,
+                                               speed, heading, progress, effort
+=========================  ==================  ========================================================
+
+Policies
+--------
+``zero``
+    No torque.
+``random``
+    Uniform samples of the action space, seeded with ``seed + i`` for episode i
+    (``env.action_space.seed(seed + i)``, then one ``sample()`` per step).
+``lqr``
+    :class:`bikesim.control.BicyclePolicy` (LQR balance, heading loop and speed PI),
+    built as ``BicyclePolicy(params, task)`` and ``reset()`` at each episode start.
+a path to an ``.npz`` file
+    Open-loop actions: the file's ``actions`` array, shape (T_file, nu) with
+    T_file ≥ T, finite, in N m; row k is applied at step k of every episode
+    (rows past T are ignored).
+
+Batched path
+------------
+The open-loop policies (``zero``, ``random``, a file) run on :func:`mujoco.rollout.rollout`
+(one ``MjData`` per CPU, ``nthread = os.cpu_count()``) from the FULLPHYSICS states and
+warm starts that ``env.reset(seed=seed + i)`` produces, with each action repeated over
+the env's ``frame_skip`` physics steps.  The states at the control steps are then put
+back into the env's ``MjData`` (``mj_setState``, ``mj_forward``) and the observations,
+rewards, termination and infos are computed by the env's own helpers, in the order
+``env.step`` uses (task update, reward terms, observation, fall test), so the file means
+the same as the stepping loop's.  In both contact modes the states, and hence every array,
+are bit-identical to the stepping loop's (``tests/test_rollout.py`` checks it).  MuJoCo's
+rollout freezes a trajectory at its first warning; an episode that shows a frozen or
+non-finite state before it ends is run again with the stepping loop (the JSON lists it
+under ``stepped_episodes``), so a divergence is reported exactly as ``env.step`` reports
+it.  ``batch=False`` (``--no-batch``) forces the stepping loop for every episode.
+
+The physics dominates the cost (about 10 µs per MuJoCo step of this model, 40 per control
+step), and the replay still runs the env's Python helpers once per control step (in the
+exact mode its slip speed, from :mod:`bikesim.sim.rolling`, is the largest part), so the
+batched path gains mainly by running episodes on parallel threads: on a busy 2-CPU
+machine 8 episodes × 500 steps took about the same time on both paths (1.7–1.9 s fast,
+4.3–4.8 s exact); the gain grows with the free cores.
+"""
+
+from bikesim.rollout.errors import RolloutError, RolloutInputError
+from bikesim.rollout.files import write_rollouts
+from bikesim.rollout.policies import POLICIES, load_action_file
+from bikesim.rollout.recorder import ARRAY_UNITS, INFO_UNITS
+from bikesim.rollout.run import DEFAULT_ENV, FORMAT, RolloutResult, run_rollouts
+
+__all__ = [
+    "ARRAY_UNITS",
+    "DEFAULT_ENV",
+    "FORMAT",
+    "INFO_UNITS",
+    "POLICIES",
+    "RolloutError",
+    "RolloutInputError",
+    "RolloutResult",
+    "load_action_file",
+    "run_rollouts",
+    "write_rollouts",
+]

@@ -1,0 +1,127 @@
+"""The policies of a rollout: ``zero``, ``random``, ``lqr`` and open-loop action files."""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bikesim.rollout.errors import RolloutError, RolloutInputError
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+    from bikesim.envs.bicycle import BicycleEnv
+
+FloatArray = NDArray[np.float64]
+
+#: The built-in policies (anything else must be the path of an ``.npz`` action file).
+POLICIES = ("zero", "random", "lqr")
+
+
+@dataclass
+class RolloutPolicy:
+    """A policy as the rollout loop sees it."""
+
+    name: str
+    open_loop: bool
+    nu: int
+    actions: FloatArray | None = None
+    """File policy: the (T_file, nu) open-loop actions."""
+    file: str | None = None
+    sha256: str | None = None
+    closed_loop: Callable[[FloatArray], Any] | None = None
+
+    def begin(self, env: gym.Env, seed: int) -> None:
+        """Prepare for an episode reset with ``seed``."""
+        if self.name == "random":
+            env.action_space.seed(seed)
+        elif self.closed_loop is not None:
+            reset = getattr(self.closed_loop, "reset", None)
+            if callable(reset):
+                reset()
+
+    def act(self, env: gym.Env, obs: FloatArray, k: int) -> FloatArray:
+        if self.name == "zero":
+            return np.zeros(self.nu)
+        if self.name == "random":
+            return np.asarray(env.action_space.sample(), dtype=np.float64)
+        if self.actions is not None:
+            return self.actions[k].copy()
+        assert self.closed_loop is not None
+        return np.asarray(self.closed_loop(obs), dtype=np.float64).reshape(self.nu)
+
+    def plan(self, env: gym.Env, seed: int, n: int) -> FloatArray:
+        """Open-loop policies: the actions of the first ``n`` steps of the episode of ``seed``."""
+        self.begin(env, seed)
+        return np.array([self.act(env, np.zeros(0), k) for k in range(n)]).reshape(n, self.nu)
+
+    def describe(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"name": self.name, "open_loop": self.open_loop}
+        if self.file is not None:
+            out.update(
+                file=self.file, sha256=self.sha256, rows=len(self.actions) if self.actions is not None else 0
+            )
+        if self.name == "lqr":
+            out["class"] = "bikesim.control.BicyclePolicy"
+        return out
+
+
+def load_action_file(path: str | Path, steps: int, nu: int) -> FloatArray:
+    """The ``actions`` array of an ``.npz`` file, checked: shape (T_file, nu), T_file ≥ ``steps``,
+    finite.  Raises :class:`RolloutInputError` with a one-line message."""
+    path = Path(path)
+    name = repr(str(path))
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            if "actions" not in npz.files:
+                has = ", ".join(npz.files) or "none"
+                raise RolloutInputError(f"file {name} has no 'actions' array (it has: {has})", "policy")
+            actions = np.asarray(npz["actions"])
+    except RolloutInputError:
+        raise
+    except Exception as exc:
+        raise RolloutInputError(f"{name} is not a readable .npz file: {exc}", "policy") from None
+    if actions.ndim != 2 or actions.shape[1] != nu:
+        raise RolloutInputError(f"{name}: 'actions' must have shape (T, {nu}), got {actions.shape}", "policy")
+    if not np.issubdtype(actions.dtype, np.number) or np.issubdtype(actions.dtype, np.complexfloating):
+        raise RolloutInputError(
+            f"{name}: 'actions' must be real numbers, got dtype {actions.dtype}", "policy"
+        )
+    actions = actions.astype(np.float64)
+    if len(actions) < steps:
+        raise RolloutInputError(
+            f"{name}: 'actions' has {len(actions)} rows, fewer than the {steps} steps", "policy"
+        )
+    if not np.all(np.isfinite(actions)):
+        raise RolloutInputError(f"{name}: 'actions' must be finite", "policy")
+    return actions
+
+
+def resolve_policy(spec: str, steps: int, nu: int) -> RolloutPolicy:
+    if spec in ("zero", "random"):
+        return RolloutPolicy(spec, open_loop=True, nu=nu)
+    if spec == "lqr":
+        return RolloutPolicy("lqr", open_loop=False, nu=nu)
+    path = Path(spec)
+    if not path.is_file():
+        raise RolloutInputError(
+            f"must be {', '.join(POLICIES)} or an existing .npz action file, got {spec!r}", "policy"
+        )
+    actions = load_action_file(path, steps, nu)
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    return RolloutPolicy("file", open_loop=True, nu=nu, actions=actions, file=str(path), sha256=digest)
+
+
+def lqr_policy(u: BicycleEnv) -> Callable[[FloatArray], Any]:
+    try:
+        from bikesim.control import BicyclePolicy
+    except ImportError as exc:
+        raise RolloutError(f"the lqr policy needs bikesim.control, which cannot be imported: {exc}") from None
+    policy: Callable[[FloatArray], Any] = BicyclePolicy(u, u.task.name)
+    return policy
