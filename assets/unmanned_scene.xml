@@ -9,7 +9,7 @@
     <material name="grid" texture="grid" reflectance="0.1" />
   </asset>
   <worldbody>
-    <geom name="floor" size="0 0 0.05" type="plane" material="grid" />
+    <geom name="floor" size="0 0 0.05" type="plane" conaffinity="2" material="grid" />
     <camera name="side" quat="0.773342 0.633989 0 0" pos="0.5505 -4 1" />
     <light name="sun" pos="0 0 6" type="directional" />
   </worldbody>

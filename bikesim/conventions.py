@@ -37,8 +37,9 @@ T_MEIJAARD_TO_MUJOCO = np.diag([1.0, -1.0, -1.0])
 
 
 def point_to_mujoco(x: float, y: float, z: float) -> FloatArray:
-    """A point or vector given in the Meijaard frame, in the MuJoCo frame."""
-    return T_MEIJAARD_TO_MUJOCO @ np.array([x, y, z], dtype=float)
+    """A point or vector given in the Meijaard frame, in the MuJoCo frame (``T p``, written
+    out: T is diagonal)."""
+    return np.array([x, 0.0 - y, 0.0 - z], dtype=float)  # 0.0 - 0.0 is +0.0, as in T p
 
 
 def point_from_mujoco(x: float, y: float, z: float) -> FloatArray:
@@ -84,15 +85,15 @@ def yaw_roll_pitch_from_matrix(xmat: FloatArray) -> tuple[float, float, float]:
     With ``R = Rz(a) Rx(φ) Ry(b)`` in MuJoCo axes (a = -ψ, b = -θ):
     ``R[2,1] = sin φ``, ``R[0,1] = -sin a cos φ``, ``R[2,0] = -sin b cos φ``.
     """
-    r = np.asarray(xmat, dtype=float).reshape(3, 3)
-    phi = math.asin(max(-1.0, min(1.0, r[2, 1])))
-    a = math.atan2(-r[0, 1], r[1, 1])
-    b = math.atan2(-r[2, 0], r[2, 2])
+    r = np.ravel(xmat).tolist()  # row-major: r[3 i + j] = R[i, j]
+    phi = math.asin(max(-1.0, min(1.0, r[7])))
+    a = math.atan2(-r[1], r[4])
+    b = math.atan2(-r[6], r[8])
     return -a, phi, -b
 
 
 def yaw_roll_pitch_rates(
-    angles: tuple[float, float, float], omega_body: FloatArray
+    angles: tuple[float, float, float], omega_body: FloatArray | list[float]
 ) -> tuple[float, float, float]:
     """Meijaard (ψ̇, φ̇, θ̇) from the rear frame's body-frame angular velocity (MuJoCo axes).
 
@@ -102,7 +103,7 @@ def yaw_roll_pitch_rates(
     _, phi, theta = angles
     b = -theta
     sb, cb, cphi, sphi = math.sin(b), math.cos(b), math.cos(phi), math.sin(phi)
-    wx, wy, wz = (float(v) for v in omega_body)
+    wx, wy, wz = omega_body.tolist() if isinstance(omega_body, np.ndarray) else omega_body
     # Ry(b)ᵀ Rx(φ)ᵀ e_z = (-sin b cos φ, sin φ, cos b cos φ);  Ry(b)ᵀ e_x = (cos b, 0, sin b).
     a_dot = (wz * cb - wx * sb) / cphi
     phi_dot = wx * cb + wz * sb

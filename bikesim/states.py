@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from bikesim.parameters import ParameterError
 
@@ -40,3 +41,27 @@ class UprightState:
         for name in ("lean", "steer"):
             if not abs(getattr(self, name)) < math.pi / 2:
                 raise ParameterError(f"{name}: must satisfy |{name}| < pi/2, got {getattr(self, name)!r}")
+
+
+class BicycleMotion(NamedTuple):
+    """The rear frame's motion at one instant, in the Meijaard conventions
+    (``Simulation.motion``; what an environment's task sees)."""
+
+    lean: float
+    """φ [rad], positive to the right."""
+    steer: float
+    """δ [rad], positive to the right."""
+    lean_rate: float
+    """φ̇ [rad/s]."""
+    steer_rate: float
+    """δ̇ [rad/s]."""
+    speed: float
+    """v = r_R × rear wheel spin rate [m/s]."""
+    yaw: float
+    """Heading ψ [rad], positive turning right."""
+    yaw_rate: float
+    """ψ̇ [rad/s]."""
+    x: float
+    """Rear wheel centre in the Meijaard ground frame (x forward at the start) [m]."""
+    y: float
+    """y to the right [m]."""

@@ -60,9 +60,14 @@ LAYERS = (
     ),
     Layer(
         "task spec",
-        ("bikesim.envs.observations", "bikesim.envs.tasks", "bikesim.envs.registration"),
+        (
+            "bikesim.envs.observations",
+            "bikesim.envs.tasks",
+            "bikesim.envs.registration",
+            "bikesim.envs.defaults",
+        ),
         ("parameters",),
-        "observations, tasks, rewards, env ids",
+        "observations, tasks, rewards, env ids and defaults",
     ),
     Layer(
         "envs",

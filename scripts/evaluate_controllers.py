@@ -11,7 +11,8 @@ over a range of speeds, and LQR + heading loop on the ``heading`` task.
 Writes ``docs/results/controllers.json`` and ``docs/results/controllers.md``
 (``controllers_unmanned.*`` for the unmanned bicycle, whose LQR is designed on the
 frozen-mechanism parameters and whose tilt torque stays zero).  An episode
-succeeds when it is not terminated (no fall) within its 1000 control steps (10 s).
+succeeds when it is not terminated (no fall) within its episode (10 s; at the env's defaults
+unless ``--mode`` is given: the exact mode, 20 ms per control step).
 
 ``--standstill`` (unmanned bicycle only) evaluates instead the standstill task: target speed
 0, ``lock_steer=True``, a uniform initial lean in ±``--standstill-lean`` from rest, the tilt
@@ -53,7 +54,7 @@ LQR_BALANCE_FLOOR = 0.95
 CHUNK = 25  # episodes per worker job
 
 #: controller, task, speed, seeds, params, mode, env, further env kwargs
-Job = tuple[str, str, float, list[int], str, str, str, dict[str, Any]]
+Job = tuple[str, str, float, list[int], str, str | None, str, dict[str, Any]]
 UNMANNED_ENV = "bikesim/UnmannedBicycle-v0"
 #: Default half-width of the standstill initial lean [rad]: 75 % of the tilt torque's
 #: recoverable lean (4.0 mrad for the default mechanism; see ``StandstillTiltModel``).
@@ -98,13 +99,30 @@ def _standstill_episode(
     }
 
 
+def _episode(env: Any) -> dict[str, Any]:
+    """The contact mode, timestep and episode of ``env`` (a ``gymnasium.make`` env), for the report."""
+    u = env.unwrapped
+    steps = env.spec.max_episode_steps
+    return {
+        "mode": u.sim.mode,
+        "timestep_s": u.sim.timestep,
+        "control_period_s": u.dt,
+        "episode_steps": steps,
+        "episode": f"{steps}-step episode ({steps * u.dt:g} s of {u.dt * 1e3:g} ms steps, "
+        f"{u.sim.timestep * 1e3:g} ms physics)",
+        "success": f"not terminated within the episode ({steps} control steps of {u.dt * 1e3:g} ms)",
+    }
+
+
 def _run_job(job: Job) -> tuple[str, str, float, list[dict[str, Any]]]:
     controller, task, speed, seeds, params, mode, env_id, extra = job
     # "probe": a standstill episode from rest at the fixed lean ``speed`` [rad].
     standstill = task in ("standstill", "probe")
     env_task = "balance" if standstill else task
     target = 0.0 if task == "probe" else speed
-    env = gymnasium.make(env_id, params=params, mode=mode, task=env_task, target_speed=target, **extra)
+    if mode is not None:
+        extra = {**extra, "mode": mode}
+    env = gymnasium.make(env_id, params=params, task=env_task, target_speed=target, **extra)
     try:
         if standstill:
             policy: Any = ZeroPolicy(3) if controller == "zero" else StandstillTiltController(env)
@@ -164,7 +182,7 @@ def _markdown(report: dict[str, Any]) -> str:
         "",
         f"# Controllers on `{report['env']}` ({report['params']}, {report['mode']} mode)",
         "",
-        "Success: not terminated (no fall) within the 1000-step (10 s) episode; seeds 0…N−1.",
+        f"Success: not terminated (no fall) within the {report['episode']}; seeds 0…N−1.",
         f"LQR weights Q = diag{tuple(round(q, 3) for q in report['lqr']['q'])}, "
         f"r = {report['lqr']['r']} (see `bikesim.control`).",
         "",
@@ -265,7 +283,7 @@ def _standstill_markdown(report: dict[str, Any]) -> str:
         "Target speed 0, `lock_steer=True` (steer held at zero, steer action ignored), start at rest "
         f"with a lean uniform in ±{report['initial_lean_range']:g} rad (`initial_lean_range`); pedal and "
         "steer torque zero, the tilt torque alone. Success: not terminated (no fall) within the "
-        "1000-step (10 s) episode; seeds 0…N−1.",
+        f"{report['episode']}; seeds 0…N−1.",
         "",
         "| controller | success | episodes | mean steps | max \\|φ₀\\| [rad] | max final \\|φ\\| of "
         "successes [rad] | max \\|T_tilt\\| [N m] | episodes at the torque limit | max \\|B\\| [rad] "
@@ -338,8 +356,8 @@ def _standstill_markdown(report: dict[str, Any]) -> str:
         f"{', '.join(f'{g:.4g}' for g in c['gain'])} (N m per rad, m, rad, rad/s, m/s, rad/s); "
         f"closed-loop spectral radius {c['spectral_radius']:.3f} per step. Near the bound the torque "
         "saturates and the platform turns past B_max, pressing the branches against their stroke limit "
-        f"(±{report['stroke_limit']:g} m, a MuJoCo joint limit; the stroke column shows how far the soft "
-        "limit gives).",
+        f"(±{report['stroke_limit']:g} m: in the exact mode a one-sided row of the constraint solve, in the "
+        "fast mode a MuJoCo soft limit; the stroke column shows how far it gives).",
         "",
         f"Runtime {report['runtime_s']:.0f} s on {report['processes']} process(es).",
         "",
@@ -370,7 +388,8 @@ def _standstill_main(args: argparse.Namespace) -> int:
                 (controller, "probe", lean, [0], args.params, args.mode, args.env, {"lock_steer": True})
             )
     rows, runtime = _run_jobs(jobs, args.jobs)
-    env = gymnasium.make(args.env, params=args.params, mode=args.mode, target_speed=0.0, **extra)
+    mode = {} if args.mode is None else {"mode": args.mode}
+    env = gymnasium.make(args.env, params=args.params, target_speed=0.0, **mode, **extra)
     base: Any = env.unwrapped
     travel = workspace_travel(base.mechanism, "B")
     limit = float(base.action_space.high[2])
@@ -388,12 +407,11 @@ def _standstill_main(args: argparse.Namespace) -> int:
         "generated_by": "scripts/evaluate_controllers.py --standstill",
         "env": args.env,
         "params": args.params,
-        "mode": args.mode,
+        **_episode(env),
         "env_kwargs": {"target_speed": 0.0, **extra},
         "initial_lean_range": args.standstill_lean,
         "tilt_torque_limit": limit,
         "stroke_limit": base.mechanism.stroke,
-        "success": "not terminated within the episode (1000 control steps at 100 Hz)",
         "results": results,
         "probes": [
             {"initial_lean": lean, **{name: rows[name, "probe", lean][0] for name in ("tilt-lqr", "zero")}}
@@ -439,7 +457,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--env", default="bikesim/Bicycle-v0", help="gymnasium id of a bikesim environment")
     parser.add_argument("--params", default="benchmark", help="preset name or .toml/.json file")
-    parser.add_argument("--mode", default="fast", choices=MODES, help="contact mode")
+    parser.add_argument("--mode", default=None, choices=MODES, help="contact mode (default: the env's)")
     parser.add_argument("--speeds", type=float, nargs="+", default=[float(v) for v in range(2, 11)])
     parser.add_argument("--episodes", type=int, default=100, help="LQR balance episodes per speed")
     parser.add_argument(
@@ -507,12 +525,14 @@ def main(argv: list[str] | None = None) -> int:
     balance = {"lqr": table("lqr", "balance"), "zero": table("zero", "balance")}
     lowest = min(s["success_rate"] for s in balance["lqr"].values())
     heading = HeadingController()
+    probe = gymnasium.make(args.env, params=args.params, **({} if args.mode is None else {"mode": args.mode}))
+    episode = _episode(probe)
+    probe.close()
     report = {
         "generated_by": "scripts/evaluate_controllers.py",
         "env": args.env,
         "params": args.params,
-        "mode": args.mode,
-        "success": "not terminated within the episode (1000 control steps at 100 Hz)",
+        **episode,
         "lqr": {"q": list(DEFAULT_Q), "r": DEFAULT_R, "states": ["phi", "delta", "phidot", "deltadot"]},
         "heading_loop": {
             "k_psi": heading.k_psi,

@@ -135,7 +135,8 @@ def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) 
 
 def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, n: int) -> Payload:
     from bikesim.model import names
-    from bikesim.sim.simulation import Simulation, steps_per  # imports mujoco: only when needed
+    from bikesim.sim.sampling import steps_per
+    from bikesim.sim.simulation import Simulation  # imports mujoco: only when needed
 
     sim = Simulation(p, mode=mode)
     sample = float(args.sample)

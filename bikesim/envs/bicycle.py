@@ -14,16 +14,19 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from bikesim.envs.defaults import BICYCLE, EnvDefaults
 from bikesim.envs.observations import OBSERVATION
-from bikesim.envs.tasks import TASKS, Observation, RewardWeights, make_task
+from bikesim.envs.tasks import TASKS, Observation, RewardWeights, make_task, wrap_angle
 from bikesim.model import ModelOptions, names
 from bikesim.parameters import WhippleParameters, resolve_parameters
-from bikesim.sim.modes import DEFAULT_MODE, check_mode
+from bikesim.sim.modes import check_mode
 from bikesim.sim.physics import SimulationDiverged
 from bikesim.sim.simulation import Simulation
 from bikesim.states import UprightState
 
 FloatArray = NDArray[np.float64]
+#: ``info`` key of each reward term.
+_REWARD_KEYS = {k: f"reward_{k}" for k in ("alive", "lean", "speed", "heading", "progress", "effort")}
 
 
 class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
@@ -33,9 +36,11 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
 
     The Whipple–Carvallo bicycle (rigid rider, knife-edge wheels rolling without slip)
     built from a parameter set (default: the Meijaard 2007 benchmark), simulated by
-    :class:`bikesim.sim.Simulation` in the ``fast`` contact mode (MuJoCo contacts) or the
-    ``exact`` one (knife-edge constraints).  Angles and rates follow Meijaard's signs:
-    lean and steer positive to the right, heading ψ positive turning right.
+    :class:`bikesim.sim.Simulation` in the ``exact`` contact mode by default (knife-edge
+    constraints, RK4 at 5 ms: lean within 1e-9 rad of the reference over the Fig. 4 run)
+    or the ``fast`` one (MuJoCo soft contacts at 0.25 ms; ~5e-4 rad); the defaults are
+    measured choices (:mod:`bikesim.envs.defaults`).  Angles and rates follow Meijaard's
+    signs: lean and steer positive to the right, heading ψ positive turning right.
 
     ## Action Space
 
@@ -55,9 +60,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | Num | Observation                                    | Unit  | Range      |
     |-----|------------------------------------------------|-------|------------|
     | 0   | lean φ                                         | rad   | ±π/2       |
-    | 1   | steer δ                                        | rad   | ±π         |
+    | 1   | steer δ, wrapped to (−π, π]                    | rad   | ±π         |
     | 2   | lean rate φ̇                                    | rad/s | ±100       |
-    | 3   | steer rate δ̇                                   | rad/s | ±100       |
+    | 3   | steer rate δ̇                                   | rad/s | ±1000      |
     | 4   | forward speed v (rear wheel spin × r_R)        | m/s   | ±100       |
     | 5   | speed error v − target speed                   | m/s   | ±200       |
     | 6   | yaw rate ψ̇                                     | rad/s | ±100       |
@@ -88,8 +93,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     * Termination: |lean| > ``fall_lean``, any frame, fork or rider geom touching the
       ground, or a diverged simulation (``info["diverged"] = True``; the observation then
       is the last finite one).
-    * Truncation: ``max_episode_steps`` (1000 control steps = 10 s by default, through
-      gymnasium's ``TimeLimit``).
+    * Truncation: ``max_episode_steps`` (10 s at the default control period: 500 steps of
+      20 ms, through gymnasium's ``TimeLimit``).
 
     ## Info
 
@@ -101,9 +106,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | Argument            | Default     | Meaning                                                 |
     |---------------------|-------------|---------------------------------------------------------|
     | ``params``          | "benchmark" | preset name, .toml/.json path, or WhippleParameters     |
-    | ``mode``            | "fast"      | contact mode: "fast" or "exact"                          |
-    | ``timestep``        | 0.00025     | physics timestep [s]                                    |
-    | ``frame_skip``      | 40          | physics steps per control step (100 Hz by default)      |
+    | ``mode``            | "exact"     | contact mode: "exact" or "fast"                         |
+    | ``timestep``        | None        | physics timestep [s]; None = 0.005 (exact), 0.00025 (fast) |
+    | ``frame_skip``      | None        | physics steps per env step; None = 20 ms / timestep     |
     | ``task``            | "balance"   | "balance", "heading" or "path"                          |
     | ``target_speed``    | 5.0         | [m/s]                                                   |
     | ``initial_speed``   | None        | [m/s]; None = target speed                              |
@@ -116,7 +121,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
 
     ## Version History
 
-    * v0: initial version (pedal and steer torques; balance, heading and path tasks).
+    * v0: pedal and steer torques; balance, heading and path tasks.  Defaults after 0.1.0:
+      exact mode, 5 ms, 20 ms per env step (were: fast mode, 0.25 ms × 40, 10 ms).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
@@ -124,13 +130,15 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     observation_spec: tuple[tuple[str, str, float, float], ...] = OBSERVATION
     #: Whether open-loop episodes may run through ``mujoco.rollout`` (no per-step Python).
     supports_batched_rollout = True
+    #: Default contact mode, control period and timesteps (:mod:`bikesim.envs.defaults`).
+    defaults: EnvDefaults = BICYCLE
 
     def __init__(
         self,
         params: WhippleParameters | str = "benchmark",
-        mode: str = DEFAULT_MODE,
+        mode: str | None = None,
         timestep: float | None = None,
-        frame_skip: int = 40,
+        frame_skip: int | None = None,
         task: str = "balance",
         target_speed: float = 5.0,
         initial_speed: float | None = None,
@@ -158,7 +166,10 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             height=height,
             camera_name=camera_name,
         )
-        check_mode(mode)
+        mode = check_mode(self.defaults.mode if mode is None else mode)
+        options = ModelOptions.for_timestep(self.defaults.timestep(mode) if timestep is None else timestep)
+        if frame_skip is None:
+            frame_skip = self.defaults.frame_skip(options.timestep)
         if task not in TASKS:
             raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {task!r}")
         if not (isinstance(frame_skip, int) and frame_skip >= 1):
@@ -177,7 +188,6 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
                 f"render_mode: must be one of {self.metadata['render_modes']}, got {render_mode!r}"
             )
         self.params = resolve_parameters(params)
-        options = ModelOptions() if timestep is None else ModelOptions(timestep=timestep)
         self.sim = self._make_simulation(mode, options)
         m = self.sim.model
         self.frame_skip = frame_skip
@@ -189,16 +199,25 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.initial_speed = self.target_speed if initial_speed is None else float(initial_speed)
         self.reset_noise_scale = float(reset_noise_scale)
         self.fall_lean = float(fall_lean)
+        self._action_index = np.array(self._action_actuators())
+        self._action_is_ctrl = type(self).control_vector is BicycleEnv.control_vector and np.array_equal(
+            self._action_index, np.arange(m.nu)
+        )
         low, high = self._action_bounds()
         self._action_box = spaces.Box(
             low=low.astype(np.float32), high=high.astype(np.float32), dtype=np.float32
         )
+        self._action_low, self._action_high = self._action_box.low, self._action_box.high
+        #: The action bounds (the effort term's scale), as floats.
+        self._action_scale = [float(h) for h in self._action_high]
         self.action_space = self._action_box
         obs_low = np.array([o[2] for o in self.observation_spec])
         obs_high = np.array([o[3] for o in self.observation_spec])
         self.observation_space = spaces.Box(low=obs_low, high=obs_high, dtype=np.float64)
         self._floor = m.geom(names.FLOOR).id
-        self._body_geoms = [i for i in range(m.ngeom) if m.geom_group[i] == 2]  # frame, fork, rider
+        # The frame, fork, handlebar, rider (and mechanism) geoms: they, and only they, collide
+        # with the floor, so any contact of theirs is the bicycle on the ground.
+        self._body_geoms = np.array([m.geom_group[i] == 2 for i in range(m.ngeom)])
         self._last_obs = np.zeros(len(self.observation_spec))
         self.render_mode = render_mode
         self._renderer: Any = None
@@ -234,10 +253,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         box = self._action_box
         if a.shape != box.shape:
             raise ValueError(f"action: expected shape {box.shape}, got {np.shape(action)}")
-        if not np.all(np.isfinite(a)):
+        if not all(map(math.isfinite, a.tolist())):
             raise ValueError(f"action: must be finite, got {a.tolist()}")
-        low, high = box.low, box.high
-        a = np.clip(a, low, high)
+        a = np.minimum(np.maximum(a, self._action_low), self._action_high)  # np.clip, less overhead
         diverged = False
         try:
             self._actuate(a)
@@ -254,22 +272,29 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
                 "slip": math.nan,
                 "energy": math.nan,
             }
-            info.update(
-                {f"reward_{k}": 0.0 for k in ("alive", "lean", "speed", "heading", "progress", "effort")}
-            )
+            info.update(dict.fromkeys(_REWARD_KEYS.values(), 0.0))
             return self._last_obs.copy(), 0.0, True, False, info
-        state = self._task_observation()
-        self.task.update(state, self.sim.time)
-        effort = float(np.sum((a / high) ** 2))
-        terms = self.task.reward_terms(state, effort)
-        obs = self._observation(state)
-        self._last_obs = obs
-        fallen = abs(state.lean) > self.fall_lean or self._touches_ground()
-        info = self._info(state, diverged=False)
-        info.update({f"reward_{k}": v for k, v in terms.items()})
+        obs, reward, fallen, info = self.outcome(a)
         if self.render_mode == "human":
             self.render()
-        return obs, float(sum(terms.values())), bool(fallen), False, info
+        return obs, reward, fallen, False, info
+
+    def outcome(self, action: FloatArray) -> tuple[FloatArray, float, bool, dict[str, Any]]:
+        """What :meth:`step` returns after its physics steps — observation, reward, whether it
+        fell, info — for the state now in ``sim.data`` and the clipped ``action`` (the batched
+        rollouts replay their states through it); advances the task."""
+        state = self._task_observation()
+        self.task.update(state, self.sim.time)
+        effort = sum((u / h) ** 2 for u, h in zip(action.tolist(), self._action_scale, strict=True))
+        terms = self.task.reward_terms(state, effort)
+        heading_error = self.task.heading_error(state)
+        obs = self._observation(state, heading_error)
+        self._last_obs = obs
+        fallen = abs(state.lean) > self.fall_lean or self._touches_ground()
+        info = self._info(state, diverged=False, heading_error=heading_error)
+        for k, v in terms.items():
+            info[_REWARD_KEYS[k]] = v
+        return obs, float(sum(terms.values())), bool(fallen), info
 
     def render(self) -> Any:
         """``rgb_array``: an (height, width, 3) uint8 image from the tracking camera
@@ -323,14 +348,31 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     def _make_simulation(self, mode: str, options: ModelOptions) -> Simulation:
         return Simulation(self.params, mode=mode, options=options)
 
+    def _action_actuators(self) -> list[int]:
+        """The actuator of each action, in order (here every actuator: pedal, steer)."""
+        return list(range(self.sim.model.nu))
+
     def _action_bounds(self) -> tuple[FloatArray, FloatArray]:
         """The action box: the actuators' ``ctrlrange``."""
-        m = self.sim.model
-        return m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
+        m, index = self.sim.model, self._action_actuators()
+        return m.actuator_ctrlrange[index, 0], m.actuator_ctrlrange[index, 1]
+
+    def control_vector(self, action: FloatArray) -> FloatArray:
+        """``data.ctrl`` for a (clipped) action, shape (..., nu) for actions (..., n_action):
+        each action on its actuator, any other control zero (the unmanned bicycle's mechanism
+        actuators are driven by its native tilt realization, which overwrites theirs at every
+        physics step)."""
+        action = np.asarray(action, dtype=float)
+        ctrl = np.zeros((*action.shape[:-1], self.sim.model.nu))
+        ctrl[..., self._action_index] = action
+        return ctrl
 
     def _actuate(self, action: FloatArray) -> None:
         """Apply a (clipped) action for one control step (``frame_skip`` physics steps)."""
-        self.sim.data.ctrl[:] = action
+        if self._action_is_ctrl:
+            self.sim.data.ctrl[:] = action
+        else:
+            self.sim.data.ctrl[:] = self.control_vector(action)
         self.sim.step(self.frame_skip)
 
     def _extra_observation(self) -> list[float]:
@@ -339,49 +381,39 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     # -- helpers -------------------------------------------------------------------------
 
     def _task_observation(self) -> Observation:
-        sim = self.sim
-        yaw, lean, _ = sim.yaw_roll_pitch()
-        yaw_rate, lean_rate, _ = sim.yaw_roll_pitch_rates()
-        x, y = sim.ground_position()
-        return Observation(
-            lean=lean,
-            steer=sim.steer(),
-            lean_rate=lean_rate,
-            steer_rate=sim.steer_rate(),
-            speed=sim.forward_speed(),
-            yaw=yaw,
-            yaw_rate=yaw_rate,
-            x=x,
-            y=y,
-        )
+        return self.sim.motion()
 
-    def _observation(self, s: Observation) -> FloatArray:
+    def _observation(self, s: Observation, heading_error: float | None = None) -> FloatArray:
         return np.array(
             [
                 s.lean,
-                s.steer,
+                wrap_angle(s.steer),  # the fork may turn round: an angle, not a count of turns
                 s.lean_rate,
                 s.steer_rate,
                 s.speed,
                 s.speed - self.target_speed,
                 s.yaw_rate,
-                self.task.heading_error(s),
+                self.task.heading_error(s) if heading_error is None else heading_error,
                 self.task.target_distance(s),
                 *self._extra_observation(),
             ]
         )
 
     def _touches_ground(self) -> bool:
-        m, d = self.sim.model, self.sim.data
-        return any(mujoco.mj_geomDistance(m, d, g, self._floor, 0.01, None) <= 0.0 for g in self._body_geoms)
+        """A frame, fork, rider (or mechanism) geom on the floor (they collide with it only)."""
+        d = self.sim.data
+        if d.ncon == 0:
+            return False
+        geoms = d.contact.geom[: d.ncon]
+        return bool(np.any(self._body_geoms[geoms]))
 
-    def _info(self, s: Observation, diverged: bool) -> dict[str, Any]:
+    def _info(self, s: Observation, diverged: bool, heading_error: float | None = None) -> dict[str, Any]:
         return {
             "lean": s.lean,
             "steer": s.steer,
             "speed": s.speed,
-            "heading_error": self.task.heading_error(s),
-            "slip": float(np.max(self.sim.slip_speeds())),
+            "heading_error": self.task.heading_error(s) if heading_error is None else heading_error,
+            "slip": max(self.sim.slip_speeds().tolist()),
             "energy": self.sim.energy(),
             "diverged": diverged,
             "time": self.sim.time,

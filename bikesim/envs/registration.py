@@ -20,24 +20,28 @@ import threading
 from collections.abc import Sequence
 from types import ModuleType
 
-#: (id, entry point) of every bikesim environment.
+from bikesim.envs import defaults
+
+#: (id, entry point, defaults) of every bikesim environment.
 ENVIRONMENTS = (
-    ("bikesim/Bicycle-v0", "bikesim.envs.bicycle:BicycleEnv"),
-    ("bikesim/UnmannedBicycle-v0", "bikesim.envs.unmanned:UnmannedBicycleEnv"),
+    ("bikesim/Bicycle-v0", "bikesim.envs.bicycle:BicycleEnv", defaults.BICYCLE),
+    ("bikesim/UnmannedBicycle-v0", "bikesim.envs.unmanned:UnmannedBicycleEnv", defaults.UNMANNED),
 )
 #: The ids alone.
-ENV_IDS = tuple(env_id for env_id, _ in ENVIRONMENTS)
-#: Episode length of every environment [control steps] (10 s at the default 100 Hz).
-MAX_EPISODE_STEPS = 1000
+ENV_IDS = tuple(env_id for env_id, _, _ in ENVIRONMENTS)
 
 
 def register_envs() -> None:
-    """Register the bikesim environments with gymnasium (idempotent; imports gymnasium)."""
+    """Register the bikesim environments with gymnasium (idempotent; imports gymnasium).
+    Episodes are truncated after :data:`~bikesim.envs.defaults.EPISODE_SECONDS` of simulated
+    time at the default control period."""
     import gymnasium
 
-    for env_id, entry_point in ENVIRONMENTS:
+    for env_id, entry_point, default in ENVIRONMENTS:
         if env_id not in gymnasium.registry:
-            gymnasium.register(id=env_id, entry_point=entry_point, max_episode_steps=MAX_EPISODE_STEPS)
+            gymnasium.register(
+                id=env_id, entry_point=entry_point, max_episode_steps=default.max_episode_steps
+            )
 
 
 class _RegisteringLoader(importlib.abc.Loader):

@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from bikesim.states import BicycleMotion
+
 TASKS = ("balance", "heading", "path")
 
 
@@ -52,21 +54,8 @@ class RewardWeights:
         return cls(**value)
 
 
-@dataclass
-class Observation:
-    """What a task needs from the bicycle at one control step."""
-
-    lean: float
-    steer: float
-    lean_rate: float
-    steer_rate: float
-    speed: float
-    yaw: float
-    yaw_rate: float
-    x: float
-    """Rear contact position in the Meijaard ground frame (x forward at the start) [m]."""
-    y: float
-    """y to the right [m]."""
+#: What a task needs from the bicycle at one control step (:meth:`Simulation.motion`).
+Observation = BicycleMotion
 
 
 def wrap_angle(a: float) -> float:

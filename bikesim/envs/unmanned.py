@@ -5,16 +5,16 @@ from __future__ import annotations
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 from bikesim.envs.bicycle import BicycleEnv, FloatArray
+from bikesim.envs.defaults import UNMANNED, EnvDefaults
 from bikesim.envs.observations import UNMANNED_OBSERVATION
-from bikesim.mechanism import MechanismParameters, Pose, available_tilt_torque, platform_state
+from bikesim.mechanism import MechanismParameters
 from bikesim.model import ModelOptions, names
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.unmanned import frozen_parameters
 from bikesim.sim.simulation import Simulation
-from bikesim.sim.unmanned import MechanismJoints, TiltTorqueController, UnmannedSimulation
+from bikesim.sim.unmanned import TILT_ACTUATOR, MechanismJoints, TiltTorqueController, UnmannedSimulation
 from bikesim.sim.unmanned import lock_steer as lock_steer_joint
 from bikesim.states import UprightState
 
@@ -60,7 +60,9 @@ class UnmannedBicycleEnv(BicycleEnv):
 
     ## Arguments
 
-    Those of ``Bicycle-v0`` (``params`` defaults to ``"crescendo"``), plus
+    Those of ``Bicycle-v0`` (``params`` defaults to ``"crescendo"``; the defaults of ``mode``,
+    ``timestep`` and ``frame_skip`` are measured choices too: exact mode, 5 ms, 4 steps per
+    env step, 20 ms; :mod:`bikesim.envs.defaults`), plus
 
     | Argument               | Default   | Meaning                                                  |
     |------------------------|-----------|----------------------------------------------------------|
@@ -85,7 +87,9 @@ class UnmannedBicycleEnv(BicycleEnv):
 
     ## Version History
 
-    * v0: initial version; ``lock_steer`` and ``initial_lean_range`` added (defaults unchanged).
+    * v0: initial version; ``lock_steer`` and ``initial_lean_range`` added; after 0.1.0 the
+      tilt torque realized in native code and the defaults exact mode, 5 ms, 20 ms per env step
+      (were: fast mode, 0.25 ms × 40).
     """
 
     #: Centring of the platform rotation under the tilt torque [N m/rad], [N m s/rad]: a zero
@@ -94,7 +98,7 @@ class UnmannedBicycleEnv(BicycleEnv):
     ROTATION_DAMPING = 3.0
 
     observation_spec = UNMANNED_OBSERVATION
-    supports_batched_rollout = False  # the tilt torque is realized in Python at every step
+    defaults: EnvDefaults = UNMANNED
 
     def __init__(
         self,
@@ -124,12 +128,6 @@ class UnmannedBicycleEnv(BicycleEnv):
         self.initial_lean_range = None if initial_lean_range is None else float(initial_lean_range)
         assert isinstance(self.sim, UnmannedSimulation)  # made by _make_simulation
         self.joints: MechanismJoints = self.sim.joints
-        self.tilt = TiltTorqueController(
-            self.mechanism,
-            g=self.params.g,
-            kp_rotation=self.ROTATION_STIFFNESS,
-            kd_rotation=self.ROTATION_DAMPING,
-        )
         self.design_params = frozen_parameters(self.params, self.mechanism)
         m = self.sim.model
         self._pedal, self._steer = m.actuator(names.PEDAL).id, m.actuator(names.STEER_MOTOR).id
@@ -147,27 +145,26 @@ class UnmannedBicycleEnv(BicycleEnv):
         return super().reset(options={**(options or {}), "initial_state": state})
 
     def _make_simulation(self, mode: str, options: ModelOptions) -> Simulation:
-        return UnmannedSimulation(self.params, self.mechanism, mode=mode, options=options)
+        self.tilt = TiltTorqueController(
+            self.mechanism,
+            g=self.params.g,
+            kp_rotation=self.ROTATION_STIFFNESS,
+            kd_rotation=self.ROTATION_DAMPING,
+        )
+        """The tilt torque's realization (its gains); the native callback runs it."""
+        return UnmannedSimulation(self.params, self.mechanism, mode=mode, options=options, tilt=self.tilt)
 
-    def _action_bounds(self) -> tuple[FloatArray, FloatArray]:
+    def _action_actuators(self) -> list[int]:
         m = self.sim.model
-        mech = self.mechanism
-        weight = (mech.m_platform + mech.m_load) * self.params.g
-        tilt = available_tilt_torque(mech, Pose(0.0, 0.0, 0.0), weight)
-        ranges = [m.actuator_ctrlrange[m.actuator(a).id] for a in (names.PEDAL, names.STEER_MOTOR)]
-        low = np.array([ranges[0][0], ranges[1][0], -tilt])
-        high = np.array([ranges[0][1], ranges[1][1], tilt])
-        return low, high
+        return [m.actuator(a).id for a in (names.PEDAL, names.STEER_MOTOR, TILT_ACTUATOR)]
 
-    def _actuate(self, action: FloatArray) -> None:
-        d = self.sim.data
-        d.ctrl[self._pedal], d.ctrl[self._steer] = action[0], 0.0 if self.lock_steer else action[1]
-        for _ in range(self.frame_skip):
-            self.joints.apply(
-                self.tilt.efforts(float(action[2]), self.joints.positions(), self.joints.rates())
-            )
-            self.sim.step()
+    def control_vector(self, action: FloatArray) -> FloatArray:
+        ctrl = super().control_vector(action)
+        if self.lock_steer:
+            ctrl[..., self._steer] = 0.0
+        return ctrl
 
     def _extra_observation(self) -> list[float]:
-        pose, rates, _ = platform_state(self.mechanism, self.joints.positions(), self.joints.rates())
-        return [pose.u, pose.B, float(rates[0]), float(rates[2])]
+        assert isinstance(self.sim, UnmannedSimulation)
+        u, _, B, u_rate, _, B_rate = self.sim.platform().tolist()  # the native realization's
+        return [u, B, u_rate, B_rate]

@@ -40,6 +40,11 @@ from bikesim.model.common import (
 )
 from bikesim.parameters import ParameterError, WhippleParameters, fork_offset
 
+#: Collision bit of the frame geoms (frame, fork, handlebar, rider, mechanism), matched by the
+#: floor's affinity: they meet the floor in both contact modes, and nothing else.  The tyres
+#: touch the floor through their explicit pairs (fast mode) or the rolling constraints (exact).
+FRAME_CONTYPE = 2
+
 __all__ = [
     "add_scene",
     "bicycle_xml",
@@ -64,6 +69,11 @@ def build_bicycle_spec(p: WhippleParameters, options: ModelOptions | None = None
         iterations=o.solver_iterations,
         gravity=point_to_mujoco(0.0, 0.0, p.g),
     )
+    frame = spec.add_default(names.FRAME_CLASS, spec.default)
+    frame.geom.group = 2
+    frame.geom.rgba = [0.25, 0.3, 0.35, 1.0]
+    frame.geom.contype = FRAME_CONTYPE  # the frame, fork, rider (and mechanism) meet the floor
+    frame.geom.conaffinity = 0  # and nothing else
     _add_bodies(spec, p, o)
     add_joint_motor(spec, names.PEDAL, names.REAR_WHEEL_JOINT, o.pedal_torque_limit)
     add_joint_motor(spec, names.STEER_MOTOR, names.STEER, o.steer_torque_limit)
@@ -79,7 +89,7 @@ def build_scene_spec(p: WhippleParameters, options: ModelOptions | None = None) 
 
 
 def _add_bodies(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> None:
-    tyre_class, visual_class = spec.find_default("tyre"), spec.find_default("visual")
+    tyre_class, visual_class = spec.find_default("tyre"), spec.find_default(names.FRAME_CLASS)
     rear_centre = point_to_mujoco(0.0, 0.0, -p.rR)
     front_centre = point_to_mujoco(p.w, 0.0, -p.rF)
     steer_axis = steer_axis_mujoco(p.lam)
@@ -95,7 +105,7 @@ def _add_bodies(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> N
     rear.mass = p.mB
     rear.ipos = point_to_mujoco(p.xB, 0.0, p.zB) - rear_centre
     rear.fullinertia = inertia_to_mujoco(p.IBxx, p.IByy, p.IBzz, p.IBxz)
-    # Visual geoms only (no mass, no contacts): a diamond frame, the rider as a
+    # Frame geoms (no mass; they meet the floor, nothing else): a diamond frame, the rider as a
     # translucent ellipsoid around B's centre of mass, the fork and handlebar.
     head_top = steer_point - 0.25 * steer_axis
     head_bottom = steer_point + 0.05 * steer_axis
@@ -214,6 +224,7 @@ def add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> Non
         rgb2=[0.1, 0.15, 0.25],
     )
     world = add_floor(spec, names.FLOOR, light_height=6.0)
+    spec.geom(names.FLOOR).conaffinity = FRAME_CONTYPE
     world.add_camera(
         name=names.SIDE_CAMERA, pos=[0.5 * p.w, -4.0, 1.0], xyaxes=[1.0, 0.0, 0.0, 0.0, 0.2, 1.0]
     )

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -107,6 +108,14 @@ class ModelOptions:
             )
         if not (isinstance(self.solver_iterations, int) and self.solver_iterations > 0):
             raise ParameterError(f"solver_iterations: must be an integer > 0, got {self.solver_iterations!r}")
+
+    @classmethod
+    def for_timestep(cls, timestep: float, **changes: Any) -> ModelOptions:
+        """The defaults at ``timestep`` [s], the normal contact time constant raised to
+        MuJoCo's refsafe limit 2 × timestep where the default 2 ms is below it (big steps)."""
+        if isinstance(timestep, int | float) and math.isfinite(timestep) and timestep > 0:
+            changes.setdefault("solref_normal", max(cls.solref_normal, 2.0 * timestep))
+        return cls(timestep=timestep, **changes)
 
     @property
     def friction_timeconst(self) -> float:

@@ -16,6 +16,10 @@ STEER = "steer"
 REAR_WHEEL_JOINT = "rear_wheel"
 FRONT_WHEEL_JOINT = "front_wheel"
 
+# Default classes.
+FRAME_CLASS = "frame"
+"""The geoms of the frame, fork, handlebar, rider and mechanism: group 2, meet the floor."""
+
 # Geoms.
 REAR_TYRE = "rear_tyre"
 FRONT_TYRE = "front_tyre"

@@ -64,7 +64,7 @@ def add_mechanism(
 ) -> None:
     """Add the mechanism bodies, joints, loop closure and actuators to a bicycle spec."""
     rear = spec.body(names.REAR_FRAME)
-    visual = spec.find_default("visual")
+    visual = spec.find_default(names.FRAME_CLASS)
     mount = np.array([m.mount_x, 0.0, m.mount_height - p.rR])  # rear frame origin = rear wheel centre
     psi0 = m.nominal_angle
     half = m.L / 2

@@ -16,7 +16,6 @@ from numpy.typing import NDArray
 from bikesim.rollout.episodes import (
     RolloutRun,
     action_bounds,
-    after_step,
     bicycle_env,
     step_episode,
     step_limit,
@@ -68,7 +67,7 @@ def batched_episodes(run: RolloutRun, seeds: Sequence[int]) -> None:
         episodes = list(range(start, min(len(seeds), start + chunk)))
         state0 = np.empty((len(episodes), nstate))
         warm0 = np.empty((len(episodes), m.nv))
-        plans = np.empty((len(episodes), n, m.nu))
+        plans = np.empty((len(episodes), n, len(low)))
         for j, i in enumerate(episodes):
             env.reset(seed=seeds[i])
             mujoco.mj_getState(m, d, state0[j], full)
@@ -76,7 +75,7 @@ def batched_episodes(run: RolloutRun, seeds: Sequence[int]) -> None:
             plans[j] = policy.plan(env, seeds[i], n)
         clipped = np.clip(plans, low, high)
         control = np.zeros((len(episodes), nsub, m.nu))
-        control[:, : n * fs] = np.repeat(clipped, fs, axis=1)
+        control[:, : n * fs] = np.repeat(u.control_vector(clipped), fs, axis=1)
         states, _ = mj_rollout.rollout(m, datas, state0, control, initial_warmstart=warm0)
         for j, i in enumerate(episodes):
             bad = _first_bad_step(states[j], float(state0[j, 0]), fs)
@@ -119,9 +118,9 @@ def _replay(
             rec.clear(i)
             return False
         mujoco.mj_setState(m, d, states[(k + 1) * fs - 1], full)
-        d.ctrl[:] = clipped[k]
+        d.ctrl[:] = u.control_vector(clipped[k])
         sim.forward()
-        obs, reward, terminated, info = after_step(u, clipped[k])
+        obs, reward, terminated, info = u.outcome(clipped[k])
         truncated = limit is not None and k + 1 >= limit
         rec.step(i, k, plan[k], obs, reward, info)
         if video is not None:

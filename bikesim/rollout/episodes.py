@@ -108,18 +108,3 @@ def step_episode(run: RolloutRun, i: int, seed: int) -> None:
     rec.end(i, bool(terminated), bool(truncated))
     run.bar.update(run.steps - done)
     run.stepped.append(i)
-
-
-def after_step(u: BicycleEnv, action: FloatArray) -> tuple[FloatArray, float, bool, dict[str, Any]]:
-    """What :meth:`BicycleEnv.step` computes after its physics steps (same calls, same order),
-    for the state now in ``u.sim.data`` and the clipped ``action``."""
-    state = u._task_observation()
-    u.task.update(state, u.sim.time)
-    effort = float(np.sum((action / action_bounds(u)[1]) ** 2))
-    terms = u.task.reward_terms(state, effort)
-    obs = u._observation(state)
-    u._last_obs = obs
-    fallen = abs(state.lean) > u.fall_lean or u._touches_ground()
-    info = u._info(state, diverged=False)
-    info.update({f"reward_{k}": v for k, v in terms.items()})
-    return obs, float(sum(terms.values())), bool(fallen), info

@@ -4,7 +4,8 @@
 * :mod:`~bikesim.sim.physics` — :class:`Physics`, the stepping and state skeleton that every
   simulation shares, and :class:`SimulationDiverged`;
 * :mod:`~bikesim.sim.simulation` — :class:`Simulation` (the bicycle, both modes, no variant
-  branch) and :meth:`Simulation.run`;
+  branch);
+* :mod:`~bikesim.sim.sampling` — :meth:`Simulation.run`'s sampled runs (:class:`SimulationRun`);
 * :mod:`~bikesim.sim.rolling` — the knife-edge rolling constraints (mathematics);
 * :mod:`~bikesim.sim.native` — the compiled callback that enforces them inside MuJoCo;
 * :mod:`~bikesim.sim.unmanned` — :class:`UnmannedSimulation`, the mechanism's joints and
@@ -29,12 +30,12 @@ _EXPORTS = {
     "integration_state": "physics",
     "set_integration_state": "physics",
     "Simulation": "simulation",
-    "SimulationRun": "simulation",
+    "SimulationRun": "sampling",
     "UprightState": "simulation",
-    "steps_per": "simulation",
+    "steps_per": "sampling",
     "KnifeEdgeConstraints": "rolling",
     "NativeBuildError": "native",
-    "install_knife_edge_callback": "native",
+    "install_native_callback": "native",
     "MechanismJoints": "unmanned",
     "PlatformPoseController": "unmanned",
     "TiltTorqueController": "unmanned",
@@ -57,7 +58,7 @@ __all__ = [
     "UnmannedSimulation",
     "UprightState",
     "check_mode",
-    "install_knife_edge_callback",
+    "install_native_callback",
     "integration_state",
     "lock_steer",
     "set_integration_state",
@@ -66,10 +67,11 @@ __all__ = [
 
 if TYPE_CHECKING:
     from bikesim.sim.modes import DEFAULT_MODE, MODES, check_mode
-    from bikesim.sim.native import NativeBuildError, install_knife_edge_callback
+    from bikesim.sim.native import NativeBuildError, install_native_callback
     from bikesim.sim.physics import Physics, SimulationDiverged, integration_state, set_integration_state
     from bikesim.sim.rolling import KnifeEdgeConstraints
-    from bikesim.sim.simulation import Simulation, SimulationRun, UprightState, steps_per
+    from bikesim.sim.sampling import SimulationRun, steps_per
+    from bikesim.sim.simulation import Simulation, UprightState
     from bikesim.sim.unmanned import (
         MechanismJoints,
         PlatformPoseController,

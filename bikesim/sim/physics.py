@@ -10,6 +10,8 @@ state saved and restored bit for bit.
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
@@ -23,6 +25,13 @@ class SimulationDiverged(RuntimeError):
 
 def check_divergence(data: mujoco.MjData) -> None:
     """Raise :class:`SimulationDiverged` if MuJoCo has raised a warning or the state is not finite."""
+    counts = data.warning.number
+    if not counts.any() and math.isfinite(data.qpos @ data.qpos + data.qvel @ data.qvel):
+        return  # the common case, checked in a few microseconds
+    _raise_divergence(data)
+
+
+def _raise_divergence(data: mujoco.MjData) -> None:
     counts = data.warning.number
     warned = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)] if counts.any() else []
     if warned or not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
@@ -57,6 +66,9 @@ class Physics:
         self.model = model
         self.data = mujoco.MjData(model)
         self._stale = True
+        # Views into the data (bound once: each attribute access builds a new array).
+        self._warnings = self.data.warning.number
+        self._qpos, self._qvel = self.data.qpos, self.data.qvel
 
     @property
     def timestep(self) -> float:
@@ -75,7 +87,9 @@ class Physics:
         """
         mujoco.mj_step(self.model, self.data, nstep)
         self._stale = True
-        check_divergence(self.data)
+        q, v = self._qpos, self._qvel
+        if self._warnings.any() or not math.isfinite(q @ q + v @ v):
+            _raise_divergence(self.data)
 
     def forward(self) -> None:
         """Recompute the derived quantities of the current state (the trajectory is unchanged)."""

@@ -24,6 +24,20 @@ The constraint forces are Lagrange multipliers (Gauss's principle):
 ``q̈ = a_free + M⁻¹ Jᵀ λ`` with ``(J M⁻¹ Jᵀ) λ = b − J a_free``, where b adds
 Baumgarte feedback on the residuals (``-2/τ J q̇ - p_z/τ²`` for the normal rows,
 ``-J q̇ / τ`` for the tangential rows) so that round-off cannot accumulate.
+
+A wheel lying flat has no lowest rim point to roll on: a wheel takes part only while
+``|d| ≥`` :data:`FLAT` and its contact point is within :data:`ENGAGE_HEIGHT` of the ground
+(a released wheel that lands hard and sinks deeper is pushed back up by MuJoCo's tyre
+contact first, not by a violent position feedback).  The Whipple model's contact is
+bilateral (the ground holds the wheel down if need be, as in the reference models);
+``unilateral=True`` makes it one-sided: a wheel is then also released when the solve asks
+the ground to pull it (normal multiplier < 0), as a falling bicycle's wheels do near the
+end of a fast fall.  Joint limits of the model (the tilt mechanism's) join the solve as
+one-sided rows while a joint is at or beyond its bound.  A released wheel is left to
+MuJoCo's own tyre contact, which the exact mode detects only beyond :data:`TYRE_GAP` of
+penetration (a negative pair margin): deeper than any engaged wheel's ellipsoid ever
+sinks.  The native
+callback (``native/callback.c``) computes the same; this module is its cross-check.
 """
 
 from __future__ import annotations
@@ -39,6 +53,20 @@ from bikesim.model import names
 FloatArray = NDArray[np.float64]
 
 _UP = np.array([0.0, 0.0, 1.0])
+
+#: A wheel whose ``|−n + (n·a) a|`` (the cosine of its plane's angle to the vertical) is below
+#: this lies flat and is released: its plane within 5.7° of the ground.
+FLAT = 0.1
+#: A wheel's rolling constraints act while its lowest rim point is within this of the ground
+#: (above or below) [m].
+ENGAGE_HEIGHT = 1e-3
+#: A constraint row whose pivot (diagonal of J M⁻¹ Jᵀ) is below this fraction of the largest
+#: carries no constraint: the out-of-plane row of a planar loop closure, zero on the
+#: constraint manifold and of the order of the squared residual off it (a real row's pivot,
+#: an inverse effective mass, is at least 2e-2 of the largest here).
+EMPTY_ROW = 1e-4
+#: The exact mode's tyre–floor pairs act only deeper than this [m] (a pair margin of −TYRE_GAP).
+TYRE_GAP = 1e-3
 
 
 class KnifeEdgeConstraints:
@@ -57,6 +85,8 @@ class KnifeEdgeConstraints:
         model: mujoco.MjModel,
         baumgarte_timeconst: float,
         connects: Sequence[tuple[int, FloatArray, int, FloatArray]] = (),
+        limits: Sequence[tuple[int, int, float, float]] = (),
+        unilateral: bool = False,
     ) -> None:
         self.model = model
         self.tau = float(baumgarte_timeconst)
@@ -66,6 +96,10 @@ class KnifeEdgeConstraints:
             (int(a), np.asarray(pa, float), int(b), np.asarray(pb, float)) for a, pa, b, pb in connects
         ]
         """Loop closures (body a, anchor in a, body b, anchor in b) enforced with the wheels."""
+        self.limits = [(int(q), int(v), float(lo), float(hi)) for q, v, lo, hi in limits]
+        """Joint limits (qpos address, dof address, lower, upper) enforced as one-sided rows."""
+        self.unilateral = bool(unilateral)
+        """Release a wheel that the ground would have to pull down (else bilateral, as Whipple's)."""
         nv, n = model.nv, 6 + 3 * len(self.connects)
         self.J = np.zeros((n, nv))
         self._jacr = np.zeros((3, nv))
@@ -77,6 +111,8 @@ class KnifeEdgeConstraints:
         self.velocity = np.zeros(n)
         """J q̇: wheel material-point velocities, then the loop closures' relative velocities."""
         self.heights = np.zeros(2)
+        self.flatness = np.zeros(2)
+        """|−n + (n·a) a| of each wheel: 1 upright, 0 lying flat."""
         self.loop_residuals = np.zeros((len(self.connects), 3))
         """Position error of each loop closure, p_a − p_b [m]."""
         self.point_velocities = np.zeros((2, 3))
@@ -94,6 +130,12 @@ class KnifeEdgeConstraints:
             na = axle[2]
             down = na * axle - _UP
             norm = np.sqrt(down @ down)
+            self.flatness[i] = norm
+            if norm < FLAT:  # lying flat: no lowest rim point (the wheel is released)
+                self.J[3 * i : 3 * i + 3] = 0.0
+                self.bias[3 * i : 3 * i + 3] = self.velocity[3 * i : 3 * i + 3] = 0.0
+                self.heights[i] = 0.0
+                continue
             u = down / norm
             point = centre + radius * u
             rows = slice(3 * i, 3 * i + 3)
@@ -131,30 +173,72 @@ class KnifeEdgeConstraints:
             self.velocity[rows] = self.J[rows] @ qvel
             self.loop_residuals[k] = R.T @ (p_a - p_b)
 
+    def engaged(self) -> NDArray[np.bool_]:
+        """Which wheels may take part: not lying flat, contact point within
+        :data:`ENGAGE_HEIGHT` of the ground (call :meth:`evaluate` first)."""
+        return (self.flatness >= FLAT) & (np.abs(self.heights) <= ENGAGE_HEIGHT)
+
     def accelerations(self, data: mujoco.MjData, a_free: FloatArray) -> FloatArray:
-        """Constrained accelerations q̈ from the unconstrained ones (call :meth:`evaluate` first)."""
-        X = np.empty_like(self.J)
-        mujoco.mj_solveM(self.model, data, X, self.J)  # rows of X: M⁻¹ Jᵀ, transposed
-        A = self.J @ X.T
-        rhs = -self.bias - self.J @ a_free
+        """Constrained accelerations q̈ from the unconstrained ones (call :meth:`evaluate`
+        first): the active-set solve of the module docstring, as the native callback does."""
+        nv, nw = self.model.nv, 6
+        rows = [self.J]
+        kinds = ["tangent", "tangent", "normal"] * 2 + ["connect"] * (len(self.J) - nw)
+        bias: list[float] = [float(x) for x in self.bias]
+        velocity: list[float] = [float(x) for x in self.velocity]
+        position = [0.0] * nw + [float(x) for x in self.loop_residuals.reshape(-1)]
+        for qadr, dof, lower, upper in self.limits:
+            unit = np.zeros((1, nv))
+            unit[0, dof] = 1.0
+            q = float(data.qpos[qadr])
+            rows.append(unit)
+            kinds.append("lower" if q <= lower else "upper")
+            bias.append(0.0)
+            velocity.append(float(data.qvel[dof]))
+            position.append(q - lower if q <= lower else q - upper)
+        J_all = np.vstack(rows)
+        active = np.ones(len(J_all), dtype=bool)
+        active[:nw] = np.repeat(self.engaged(), 3)
+        for j, (qadr, _, lower, upper) in enumerate(self.limits, start=len(self.J)):
+            active[j] = not lower < data.qpos[qadr] < upper
         tau = self.tau
-        # Holonomic rows (wheel normals, loop closures): feedback on velocity and position;
-        # the no-slip rows: on velocity only.
-        gain = np.ones(len(rhs))
-        gain[2:6:3] = 2.0
-        gain[6:] = 2.0
-        rhs -= gain * self.velocity / tau
-        rhs[2:6:3] -= self.heights / tau**2
-        rhs[6:] -= self.loop_residuals.reshape(-1) / tau**2
-        # A row that vanishes identically (the out-of-plane row of a planar loop closure)
-        # carries no constraint: unit pivot, no multiplier (as the native callback does).
-        empty = np.diag(A) < 1e-14
-        A[empty, :] = 0.0
-        A[:, empty] = 0.0
-        A[empty, empty] = 1.0
-        rhs[empty] = 0.0
-        lam = np.linalg.solve(A, rhs)
-        return a_free + X.T @ lam
+        for _ in range(len(J_all) + 1):
+            index = np.flatnonzero(active)
+            if index.size == 0:
+                return np.asarray(a_free, dtype=float).copy()
+            J = J_all[index]
+            X = np.empty_like(J)
+            mujoco.mj_solveM(self.model, data, X, J)  # rows of X: M⁻¹ Jᵀ, transposed
+            A = J @ X.T
+            rhs = -np.array([bias[k] for k in index]) - J @ a_free
+            for r, k in enumerate(index.tolist()):
+                # Holonomic rows (wheel normals, loop closures, limits): feedback on velocity
+                # and position; the no-slip rows: on velocity only.
+                holonomic = kinds[k] != "tangent"
+                rhs[r] -= (2.0 if holonomic else 1.0) * velocity[k] / tau
+                if kinds[k] == "normal":
+                    rhs[r] -= self.heights[k // 3] / tau**2
+                elif holonomic:
+                    rhs[r] -= position[k] / tau**2
+            # A row that vanishes identically (the out-of-plane row of a planar loop closure)
+            # carries no constraint: unit pivot, no multiplier (as the native callback does).
+            empty = np.diag(A) < EMPTY_ROW * np.max(np.diag(A))
+            A[empty, :] = 0.0
+            A[:, empty] = 0.0
+            A[empty, empty] = 1.0
+            rhs[empty] = 0.0
+            lam = np.linalg.solve(A, rhs)
+            released = False
+            for r, k in enumerate(index.tolist()):
+                if kinds[k] == "normal" and self.unilateral and lam[r] < 0:  # the ground would pull
+                    active[3 * (k // 3) : 3 * (k // 3) + 3] = False
+                    released = True
+                elif (kinds[k] == "lower" and lam[r] < 0) or (kinds[k] == "upper" and lam[r] > 0):
+                    active[k] = False
+                    released = True
+            if not released:
+                return np.asarray(a_free + X.T @ lam)
+        raise AssertionError("the active set did not settle")  # each round releases a row
 
     def slip_speeds(self) -> FloatArray:
         """Horizontal speed of each tyre's material point at its contact [m/s], shape (2,)."""

@@ -11,12 +11,11 @@ as :meth:`bikesim.reference.simulate.ReferenceSimulator.run` does for the refere
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Mapping
 
 import mujoco
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from bikesim.conventions import (
     WHEEL_ANGLE_SIGN,
@@ -30,63 +29,33 @@ from bikesim.conventions import (
 from bikesim.model import ModelOptions, build_scene_spec, names
 from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters
 from bikesim.sim.modes import DEFAULT_MODE, check_mode
-from bikesim.sim.native import install_knife_edge_callback
-from bikesim.sim.physics import Physics
-from bikesim.sim.rolling import KnifeEdgeConstraints
-from bikesim.states import UprightState
+from bikesim.sim.native import (
+    ENGAGED,
+    SLIP,
+    STATUS,
+    USERDATA,
+    install_native_callback,
+    knife_edge_layout,
+    knife_edge_size,
+    limited_joints,
+)
+from bikesim.sim.physics import Physics, SimulationDiverged
+from bikesim.sim.rolling import TYRE_GAP, KnifeEdgeConstraints
+from bikesim.sim.sampling import Control, Measure, SimulationRun, sample_run
+from bikesim.states import BicycleMotion, UprightState
 
 FloatArray = NDArray[np.float64]
 
-#: Name of the custom numeric that switches the knife-edge callback on for a model.
+#: Names of the custom numerics that switch the native callback's parts on for a model.
 KNIFE_EDGE_NUMERIC = "bikesim_knife_edge"
+TILT_NUMERIC = "bikesim_tilt"
 _EXACT_INTEGRATORS = {
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
     "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
 }
-#: An interval may miss a whole number of timesteps (or of control periods) by this
-#: fraction of itself (round-off).
-INTERVAL_TOL = 1e-9
 
 # qvel layout: free joint (3 world-frame linear, 3 body-frame angular), then hinges.
 _VX, _VY, _VZ, _WX, _WY, _WZ = range(6)
-
-
-def steps_per(interval: float, unit: float, name: str, unit_name: str = "timestep") -> int:
-    """How many ``unit`` [s] make up ``interval`` [s]: a whole number >= 1, else
-    :class:`~bikesim.parameters.ParameterError` naming ``name``."""
-    steps = round(interval / unit)
-    if steps < 1 or abs(steps * unit - interval) > INTERVAL_TOL * interval:
-        raise ParameterError(f"{name}: {interval!r} s is not a multiple of the {unit_name} {unit!r} s")
-    return steps
-
-
-#: A quantity sampled by :meth:`Simulation.run`: a function of the simulation (a number or an array).
-Measure = Callable[["Simulation"], "float | ArrayLike"]
-#: A controller called by :meth:`Simulation.run` at the start of every control period with
-#: the simulation and the period's start time ``k × period`` [s]; it sets ``data.ctrl``.
-Control = Callable[["Simulation", float], None]
-
-
-@dataclass(frozen=True)
-class SimulationRun:
-    """A MuJoCo run sampled at ``t`` (:meth:`Simulation.run`); angles in rad, Meijaard signs."""
-
-    t: FloatArray
-    """Sample times k × sample [s] from the start of the run (index 0: the start)."""
-    lean: FloatArray
-    steer: FloatArray
-    yaw: FloatArray
-    """Heading ψ, continuous (not wrapped to (−π, π], as the reference's)."""
-    speed: FloatArray
-    """v = r_R × rear wheel spin rate [m/s]."""
-    energy: FloatArray
-    """Kinetic + gravitational potential energy [J]."""
-    measured: dict[str, FloatArray] = field(default_factory=dict)
-    """The ``measure=`` quantities, one row per sample."""
-    stopped: str | None = None
-    """Why the run ended early (the fall limit was reached), or None."""
-    stopped_at: float | None = None
-    """Simulation time of the sample at which it stopped [s], or None."""
 
 
 class Simulation(Physics):
@@ -106,13 +75,18 @@ class Simulation(Physics):
     exact_integrator:
         Exact mode: ``"rk4"`` (default) or ``"implicitfast"`` (which
         ``mjd_transitionFD`` accepts).
+    unilateral:
+        Exact mode: one-sided wheel contacts — a wheel the ground would have to pull down is
+        released (:mod:`bikesim.sim.rolling`); default False, the Whipple model's bilateral
+        contact (a wheel lying flat is released either way).
     spec:
         The scene to simulate; default: the bicycle's (:func:`bikesim.model.build_scene_spec`
         of ``params`` and ``options``).  Any scene with the bicycle's named bodies, joints and
         tyres will do (:class:`~bikesim.sim.unmanned.UnmannedSimulation` passes the unmanned
         bicycle's); in the exact mode its ``connect`` equalities (loop closures) are enforced
-        by the same callback as the rolling constraints, and MuJoCo's soft equalities and
-        joint limits are disabled.
+        and its joint limits by the same callback as the rolling constraints (MuJoCo's soft
+        equalities and limits are then off), and a numeric ``bikesim_tilt`` switches the
+        callback's tilt-torque realization on.
     """
 
     def __init__(
@@ -124,6 +98,7 @@ class Simulation(Physics):
         exact_integrator: str = "rk4",
         *,
         spec: mujoco.MjSpec | None = None,
+        unilateral: bool = False,
     ) -> None:
         self.params = params
         self.mode = check_mode(mode)
@@ -135,17 +110,22 @@ class Simulation(Physics):
         if spec is None:
             spec = build_scene_spec(params, self.options)
         connects = [e for e in spec.equalities if e.type == mujoco.mjtEq.mjEQ_CONNECT]
+        limited = limited_joints(spec)
+        self._native = mode == "exact" or any(n.name == TILT_NUMERIC for n in spec.numerics)
+        """Whether the native callback acts on this model (exact mode, tilt torque)."""
+        if self._native:
+            spec.nuserdata = max(spec.nuserdata, USERDATA)
         if mode == "exact":
-            spec.add_numeric(name=KNIFE_EDGE_NUMERIC, size=7 + 8 * len(connects))
+            spec.add_numeric(name=KNIFE_EDGE_NUMERIC, size=knife_edge_size(len(connects), len(limited)))
         super().__init__(spec.compile())
         m = self.model
-        self._free_qpos = m.jnt_qposadr[m.joint(names.FREE_JOINT).id]
-        self._steer_q = m.jnt_qposadr[m.joint(names.STEER).id]
-        self._steer_v = m.jnt_dofadr[m.joint(names.STEER).id]
-        self._rear_v = m.jnt_dofadr[m.joint(names.REAR_WHEEL_JOINT).id]
-        self._rear_q = m.jnt_qposadr[m.joint(names.REAR_WHEEL_JOINT).id]
-        self._front_q = m.jnt_qposadr[m.joint(names.FRONT_WHEEL_JOINT).id]
-        self._front_v = m.jnt_dofadr[m.joint(names.FRONT_WHEEL_JOINT).id]
+        self._free_qpos = int(m.jnt_qposadr[m.joint(names.FREE_JOINT).id])
+        self._steer_q = int(m.jnt_qposadr[m.joint(names.STEER).id])
+        self._steer_v = int(m.jnt_dofadr[m.joint(names.STEER).id])
+        self._rear_v = int(m.jnt_dofadr[m.joint(names.REAR_WHEEL_JOINT).id])
+        self._rear_q = int(m.jnt_qposadr[m.joint(names.REAR_WHEEL_JOINT).id])
+        self._front_q = int(m.jnt_qposadr[m.joint(names.FRONT_WHEEL_JOINT).id])
+        self._front_v = int(m.jnt_dofadr[m.joint(names.FRONT_WHEEL_JOINT).id])
         self._rear_frame = m.body(names.REAR_FRAME).id
         self._rear_wheel_body = m.body(names.REAR_WHEEL).id
         self._tyre_geoms = {
@@ -157,24 +137,55 @@ class Simulation(Physics):
             for i in range(m.neq)
             if m.eq_type[i] == mujoco.mjtEq.mjEQ_CONNECT
         ]
-        self.constraints = KnifeEdgeConstraints(m, tau, loops if mode == "exact" else ())
-        if mode == "exact":
-            m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
-            if loops:
-                # The loop closures join the rolling constraints in the callback's exact
-                # solve; MuJoCo's own (soft) equality and its joint-limit rows would act
-                # after it and break the exact constraints, so both are off: the
-                # mechanism's joint ranges are then the controller's to respect.
-                m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EQUALITY | mujoco.mjtDisableBit.mjDSBL_LIMIT
+        limits = [
+            (int(m.jnt_qposadr[j]), int(m.jnt_dofadr[j]), float(m.jnt_range[j][0]), float(m.jnt_range[j][1]))
+            for j in (m.joint(joint.name).id for joint in limited)
+        ]
+        exact = mode == "exact"
+        self.constraints = KnifeEdgeConstraints(
+            m, tau, loops if exact else (), limits if exact else (), unilateral=unilateral
+        )
+        if exact:
+            # The loop closures and joint limits join the rolling constraints in the callback's
+            # solve; MuJoCo's own (soft) equalities and limit rows would act after it and break
+            # the exact constraints, so both are off.  MuJoCo's contacts stay on for
+            # everything but the tyres, whose pairs only take over (through a gap) when the
+            # callback has released a wheel: lying flat, or lifted off the ground.
+            m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EQUALITY | mujoco.mjtDisableBit.mjDSBL_LIMIT
+            for pair in range(m.npair):
+                if m.pair_geom1[pair] in self._tyre_geoms or m.pair_geom2[pair] in self._tyre_geoms:
+                    # Detected only beyond TYRE_GAP of penetration, with its force growing from
+                    # there: an engaged wheel's ellipsoid never sinks that deep (and even an
+                    # inactive contact in MuJoCo's list would change its RK4 step).
+                    m.pair_margin[pair] = -TYRE_GAP
             m.opt.integrator = _EXACT_INTEGRATORS[exact_integrator]
-            bodies = self.constraints.bodies
-            radii = self.constraints.radii
-            layout = [2, tau, bodies[0], radii[0], bodies[1], radii[1], len(loops)]
-            for body_a, anchor_a, body_b, anchor_b in loops:
-                layout += [body_a, body_b, *anchor_a, *anchor_b]
-            m.numeric(KNIFE_EDGE_NUMERIC).data[:] = layout
-            install_knife_edge_callback()
+            m.numeric(KNIFE_EDGE_NUMERIC).data[:] = knife_edge_layout(self.constraints)
+        if self._native:
+            install_native_callback()
+        self._userdata, self._energy = self.data.userdata, self.data.energy
         self.forward()
+
+    def step(self, nstep: int = 1) -> None:
+        """Advance ``nstep`` timesteps with the current ``data.ctrl``.
+
+        Raises :class:`~bikesim.sim.physics.SimulationDiverged` on a non-finite state, a
+        MuJoCo warning, or a failure the native callback met (a singular constraint matrix,
+        a singular mechanism pose).
+        """
+        super().step(nstep)
+        if self._native and self._userdata[0]:
+            status, when = int(self.data.userdata[0]), float(self.data.userdata[1])
+            reason = STATUS.get(status, f"native status {status}")
+            raise SimulationDiverged(f"simulation diverged at t = {when:.6g} s ({reason})")
+
+    def wheels_engaged(self) -> tuple[bool, bool]:
+        """Exact mode: whether the (rear, front) wheel's rolling constraints act (a wheel
+        lying flat or lifted off the ground is released); always engaged in the fast mode."""
+        if self.mode != "exact":
+            return True, True
+        self._sync()
+        rear, front = (bool(x) for x in self.data.userdata[ENGAGED])
+        return rear, front
 
     def set_state(self, state: FloatArray) -> None:
         """Restore a state from :meth:`get_state` (:meth:`restore_state`)."""
@@ -295,46 +306,15 @@ class Simulation(Physics):
         ``measure`` adds named quantities to the samples (:attr:`SimulationRun.measured`).
         Raises :class:`~bikesim.sim.physics.SimulationDiverged` if the simulation diverges.
         """
-        if initial is not None:
-            self.set_upright(initial)
-        dt = self.timestep
-        steps_per(sample, dt, "sample")  # a whole number of steps (checked)
-        control_period = sample if period is None else period
-        per_period = steps_per(control_period, dt, "period")
-        periods = steps_per(sample, control_period, "sample", "control period")
-        n = math.floor(duration / sample + INTERVAL_TOL)
-        grid = np.linspace(0.0, n * sample, n + 1)
-        extra = dict(measure or {})
-        rows: list[tuple[float, ...]] = []
-        measured: dict[str, list[object]] = {name: [] for name in extra}
-        stopped, stopped_at = None, None
-        k_control = 0
-        for k in range(n + 1):
-            if k > 0:
-                for _ in range(periods):
-                    if control is not None:
-                        control(self, k_control * control_period)
-                    k_control += 1
-                    self.step(per_period)
-            lean = self.lean()
-            rows.append((lean, self.steer(), self.yaw_roll_pitch()[0], self.forward_speed(), self.energy()))
-            for name, quantity in extra.items():
-                measured[name].append(quantity(self))
-            if fall_lean is not None and abs(lean) >= fall_lean:
-                stopped = f"lean reached {math.degrees(fall_lean):g} deg at t = {grid[k]:.6g} s"
-                stopped_at = self.time
-                break
-        lean_s, steer_s, yaw_s, speed_s, energy_s = (np.array(column) for column in zip(*rows, strict=True))
-        return SimulationRun(
-            t=grid[: len(rows)],
-            lean=lean_s,
-            steer=steer_s,
-            yaw=np.unwrap(yaw_s),
-            speed=speed_s,
-            energy=energy_s,
-            measured={name: np.array(values) for name, values in measured.items()},
-            stopped=stopped,
-            stopped_at=stopped_at,
+        return sample_run(
+            self,
+            initial,
+            duration,
+            sample,
+            fall_lean=fall_lean,
+            control=control,
+            period=period,
+            measure=measure,
         )
 
     # -- physical accessors (Meijaard conventions) --------------------------------------
@@ -344,6 +324,28 @@ class Simulation(Physics):
         self._sync()
         return yaw_roll_pitch_from_matrix(self.data.xmat[self._rear_frame])
 
+    def motion(self) -> BicycleMotion:
+        """Lean, steer, their rates, speed, heading, yaw rate and ground position at once
+        (each as its accessor gives it)."""
+        self._sync()
+        angles = yaw_roll_pitch_from_matrix(self.data.xmat[self._rear_frame])
+        yaw, lean, _ = angles
+        q, v = self._qpos.tolist(), self._qvel.tolist()
+        yaw_rate, lean_rate, _ = yaw_roll_pitch_rates(angles, v[3:6])
+        fq = self._free_qpos
+        x, y, _ = point_from_mujoco(q[fq], q[fq + 1], q[fq + 2]).tolist()
+        return BicycleMotion(
+            lean,
+            q[self._steer_q],
+            lean_rate,
+            v[self._steer_v],
+            v[self._rear_v] * self.params.rR,
+            yaw,
+            yaw_rate,
+            x,
+            y,
+        )
+
     def lean(self) -> float:
         """Lean φ [rad], positive to the right."""
         return self.yaw_roll_pitch()[1]
@@ -352,9 +354,11 @@ class Simulation(Physics):
         """Steer δ [rad], positive to the right."""
         return float(self.data.qpos[self._steer_q])
 
-    def yaw_roll_pitch_rates(self) -> tuple[float, float, float]:
-        """(ψ̇, φ̇, θ̇) [rad/s]."""
-        return yaw_roll_pitch_rates(self.yaw_roll_pitch(), self.data.qvel[3:6])
+    def yaw_roll_pitch_rates(
+        self, angles: tuple[float, float, float] | None = None
+    ) -> tuple[float, float, float]:
+        """(ψ̇, φ̇, θ̇) [rad/s] (``angles``: :meth:`yaw_roll_pitch` if the caller has them)."""
+        return yaw_roll_pitch_rates(self.yaw_roll_pitch() if angles is None else angles, self.data.qvel[3:6])
 
     def lean_rate(self) -> float:
         return self.yaw_roll_pitch_rates()[1]
@@ -365,7 +369,7 @@ class Simulation(Physics):
     def ground_position(self) -> tuple[float, float]:
         """(x, y) of the rear wheel centre in the Meijaard ground frame (y right) [m]."""
         fq = self._free_qpos
-        x, y, _ = point_from_mujoco(*self.data.qpos[fq : fq + 3])
+        x, y, _ = point_from_mujoco(*self.data.qpos[fq : fq + 3].tolist())
         return float(x), float(y)
 
     def forward_speed(self) -> float:
@@ -377,7 +381,8 @@ class Simulation(Physics):
         self._sync()
         mujoco.mj_energyPos(self.model, self.data)
         mujoco.mj_energyVel(self.model, self.data)
-        return float(self.data.energy[0] + self.data.energy[1])
+        potential, kinetic = self._energy.tolist()
+        return potential + kinetic
 
     def contact_points(self) -> FloatArray:
         """The knife-edge contact points, the lowest points of the rims (rear, front) [m],
@@ -394,9 +399,8 @@ class Simulation(Physics):
         wheel that is off the ground).
         """
         self._sync()
-        if self.mode == "exact":
-            self.constraints.evaluate(self.data)
-            return self.constraints.slip_speeds()
+        if self.mode == "exact":  # the native callback's, at the state of the last forward
+            return self.data.userdata[SLIP].copy()
         m, d = self.model, self.data
         out = np.zeros(2)
         vel = np.zeros(6)

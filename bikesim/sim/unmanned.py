@@ -30,6 +30,7 @@ from bikesim.mechanism import Joints as JointValues
 from bikesim.mechanism import (
     MechanismParameters,
     Pose,
+    available_tilt_torque,
     effort_limits,
     efforts_for_wrench,
     forward_kinematics,
@@ -47,17 +48,32 @@ from bikesim.model.unmanned import (
 )
 from bikesim.parameters import CRESCENDO, WhippleParameters
 from bikesim.sim.modes import DEFAULT_MODE
-from bikesim.sim.simulation import Simulation
+from bikesim.sim.native import PLATFORM
+from bikesim.sim.simulation import TILT_NUMERIC, Simulation
 
 FloatArray = NDArray[np.float64]
+
+#: The force-free actuator whose control is the commanded tilt torque (``tilt=`` models).
+TILT_ACTUATOR = "tilt"
+#: Length of the ``bikesim_tilt`` numeric (``native/callback.c``).
+TILT_NUMERIC_SIZE = 29
 
 
 class UnmannedSimulation(Simulation):
     """The unmanned bicycle (:mod:`bikesim.model.unmanned`): the riderless ``params`` (default
     the ``crescendo`` preset) carrying the tilt mechanism ``mechanism`` (default
     :class:`~bikesim.mechanism.MechanismParameters`), in either contact mode.  In the exact mode
-    the mechanism's loop closure is enforced by the same callback as the rolling constraints.
-    Other arguments as :class:`~bikesim.sim.Simulation`; :attr:`joints` reaches the mechanism.
+    the mechanism's loop closure and joint limits are enforced by the same callback as the
+    rolling constraints.  Other arguments as :class:`~bikesim.sim.Simulation`;
+    :attr:`joints` reaches the mechanism.
+
+    With ``tilt`` (a :class:`TiltTorqueController`: its gains, hold point and centring), the
+    model gets a force-free actuator ``tilt`` whose control is the commanded tilt torque
+    [N m] (its range what the mechanism delivers while holding the load,
+    :func:`~bikesim.mechanism.available_tilt_torque`), and the native callback realizes it
+    through the four mechanism actuators at every physics step, inside ``mj_step`` — the
+    controller's computation in C, the efforts held over each step as the Python realization
+    holds them (:meth:`tilt_command` sets it).
     """
 
     def __init__(
@@ -68,18 +84,64 @@ class UnmannedSimulation(Simulation):
         options: ModelOptions | None = None,
         baumgarte_timeconst: float | None = None,
         exact_integrator: str = "rk4",
+        *,
+        tilt: TiltTorqueController | None = None,
     ) -> None:
         self.mechanism = mechanism if mechanism is not None else MechanismParameters()
+        self.tilt = tilt
         o = options or ModelOptions()
-        super().__init__(
-            params,
-            mode,
-            o,
-            baumgarte_timeconst,
-            exact_integrator,
-            spec=build_unmanned_scene_spec(params, self.mechanism, o),
-        )
+        spec = build_unmanned_scene_spec(params, self.mechanism, o)
+        if tilt is not None:
+            m = self.mechanism
+            weight = (m.m_platform + m.m_load) * params.g
+            limit = available_tilt_torque(m, Pose(0.0, 0.0, 0.0), weight)
+            spec.add_actuator(
+                name=TILT_ACTUATOR,
+                target=PSI_JOINTS[0],
+                trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                gear=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                ctrlrange=[-limit, limit],
+                ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            )
+            spec.add_numeric(name=TILT_NUMERIC, size=TILT_NUMERIC_SIZE)  # filled once compiled
+        super().__init__(params, mode, o, baumgarte_timeconst, exact_integrator, spec=spec)
         self.joints = MechanismJoints(self)
+        if tilt is not None:
+            self._tilt_actuator = self.model.actuator(TILT_ACTUATOR).id
+            self.model.numeric(TILT_NUMERIC).data[:] = self._tilt_layout(tilt)
+            self.forward()
+
+    def _tilt_layout(self, tilt: TiltTorqueController) -> list[float]:
+        """The ``bikesim_tilt`` numeric of ``native/callback.c``."""
+        m, model, mech = self.model, self.model, self.mechanism
+        joints = PSI_JOINTS + DELTA_JOINTS
+        layout = [float(self._tilt_actuator)]
+        layout += [float(model.actuator(a).id) for a in MECHANISM_ACTUATORS]
+        layout += [float(m.joint(j).qposadr[0]) for j in joints]
+        layout += [float(m.joint(j).dofadr[0]) for j in joints]
+        layout += [mech.nominal_angle, mech.b, mech.a, mech.L, mech.nominal_height]
+        layout += [float(x) for x in effort_limits(mech)]
+        weight = (mech.m_platform + mech.m_load) * tilt.g
+        layout += [tilt.kp, tilt.kd, tilt.hold[0], tilt.hold[1], tilt.kp_rotation, tilt.kd_rotation, weight]
+        assert len(layout) == TILT_NUMERIC_SIZE
+        return layout
+
+    def platform(self) -> FloatArray:
+        """The platform pose (u [m], w [m], B [rad]) and its rates (u̇, ẇ, Ḃ) from the joint state
+        (:func:`bikesim.mechanism.platform_state`): with ``tilt=``, as the native realization
+        computed them for the current state; otherwise in Python."""
+        if self.tilt is not None:
+            self._sync()
+            return self.data.userdata[PLATFORM].copy()
+        pose, rates, _ = platform_state(self.mechanism, self.joints.positions(), self.joints.rates())
+        return np.array([pose.u, pose.w, pose.B, *rates])
+
+    def tilt_command(self, torque: float) -> None:
+        """Command the tilt torque [N m] that the native realization applies from the next
+        step on (needs ``tilt=``; the actuator range clips it, as MuJoCo clips controls)."""
+        if self.tilt is None:
+            raise ValueError("tilt_command: this simulation was built without tilt=")
+        self.data.ctrl[self._tilt_actuator] = torque
 
 
 class MechanismJoints:

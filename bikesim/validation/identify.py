@@ -23,10 +23,19 @@ eigenvalues.  Two linearizations are offered:
     central differences of ``mj_step`` for RK4, which ``mjd_transitionFD`` does not
     accept — the exact mode's default), mapped to continuous time by ``log(μ)/dt``.
     This adds the integrator's error, which is what a user who steps the model sees.
+
+``manifold-step``
+    Exact mode: the step map restricted to the constraint manifold — from the manifold state
+    (φ, δ, φ̇, δ̇) (:meth:`Simulation.set_upright`) one ``mj_step``, then (φ, δ, φ̇, δ̇) read
+    back; central differences of that 4×4 map, mapped by ``log(μ)/dt``.  The integrator's
+    error as ``step`` has it, without the Baumgarte drift modes, which at big steps
+    (≈ −1/τ with τ = 4 dt) come as slow as the lean–steer modes and cannot be told apart by
+    magnitude.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -43,7 +52,7 @@ from bikesim.states import UprightState
 ComplexArray = NDArray[np.complex128]
 FloatArray = NDArray[np.float64]
 
-METHODS = ("continuous", "step")
+METHODS = ("continuous", "step", "manifold-step")
 
 #: Eigenvalues faster than this [1/s] are contact or drift modes, not lean–steer.
 SLOW_CUTOFF = 60.0
@@ -71,6 +80,11 @@ class Identifier:
         ``"continuous"`` or ``"step"`` (module docstring).
     eps:
         Finite-difference step for positions [rad, m] and velocities [rad/s, m/s].
+    baumgarte_timeconst:
+        Exact mode: as for :class:`~bikesim.sim.Simulation`.  Its drift modes sit at ≈ −1/τ;
+        at big steps (τ = 4 dt ≥ 1/60 s) they come below :data:`SLOW_CUTOFF`, so the step map
+        is then identified with τ = dt (the lean–steer modes, on the constraint manifold,
+        do not depend on τ).
     """
 
     def __init__(
@@ -80,10 +94,11 @@ class Identifier:
         options: ModelOptions | None = None,
         method: str = "continuous",
         eps: float = 1e-6,
+        baumgarte_timeconst: float | None = None,
     ) -> None:
         if method not in METHODS:
             raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
-        self.sim = Simulation(params, mode=mode, options=options)
+        self.sim = Simulation(params, mode=mode, options=options, baumgarte_timeconst=baumgarte_timeconst)
         self.method = method
         self.eps = eps
         m = self.sim.model
@@ -94,6 +109,10 @@ class Identifier:
     def eigenvalues(self, speed: float) -> Identification:
         if self.sim.mode == "exact" and self.method == "continuous":
             return self._exact_continuous(speed)
+        if self.method == "manifold-step":
+            if self.sim.mode != "exact":
+                raise ValueError("method: 'manifold-step' needs the exact mode")
+            return self._exact_step(speed)
         A, ignorable, lean_steer = self._full_linearization(speed)
         keep = [i for i in range(A.shape[0]) if i not in ignorable]
         vals, vecs = np.linalg.eig(A[np.ix_(keep, keep)])
@@ -105,16 +124,30 @@ class Identifier:
     # -- exact mode, continuous: the 4×4 reduced Jacobian -------------------------------
 
     def _exact_continuous(self, speed: float) -> Identification:
-        x0 = np.zeros(4)
+        vals = np.linalg.eigvals(self._reduced_jacobian(speed, self._reduced_rates)).astype(complex)
+        return Identification(speed, _sorted(vals), np.zeros(0, complex))
+
+    def _reduced_jacobian(self, speed: float, f: Callable[[float, FloatArray], FloatArray]) -> FloatArray:
+        """Central differences of ``f(speed, x)`` in the manifold state x = (φ, δ, φ̇, δ̇) at 0."""
         A = np.empty((4, 4))
         for j in range(4):
             dx = np.zeros(4)
             dx[j] = self.eps
-            A[:, j] = (self._reduced_rates(speed, x0 + dx) - self._reduced_rates(speed, x0 - dx)) / (
-                2 * self.eps
-            )
-        vals = np.linalg.eigvals(A).astype(complex)
+            A[:, j] = (f(speed, dx) - f(speed, -dx)) / (2 * self.eps)
+        return A
+
+    def _exact_step(self, speed: float) -> Identification:
+        A = self._reduced_jacobian(speed, self._reduced_step)
+        vals = np.log(np.linalg.eigvals(A).astype(complex)) / self.sim.timestep
         return Identification(speed, _sorted(vals), np.zeros(0, complex))
+
+    def _reduced_step(self, speed: float, x: FloatArray) -> FloatArray:
+        """(φ, δ, φ̇, δ̇) one step after the manifold state x = (φ, δ, φ̇, δ̇)."""
+        sim = self.sim
+        sim.set_upright(UprightState(speed, lean=x[0], steer=x[1], lean_rate=x[2], steer_rate=x[3]))
+        sim.step()
+        _, lean_rate, _ = sim.yaw_roll_pitch_rates()
+        return np.array([sim.lean(), sim.steer(), lean_rate, sim.steer_rate()])
 
     def _reduced_rates(self, speed: float, x: FloatArray) -> FloatArray:
         """(φ̇, δ̇, φ̈, δ̈) of the simulation at the manifold state x = (φ, δ, φ̇, δ̇)."""

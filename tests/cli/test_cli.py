@@ -806,7 +806,7 @@ def test_library_failure_exits_1_with_one_line(
     exc_type = bikesim.sim.native.NativeBuildError if "Native" in error else RuntimeError
 
     def fail(*args: object, **kwargs: object) -> None:
-        raise exc_type("compiling knife_edge.c failed:\nline one\nline two")
+        raise exc_type("compiling callback.c failed:\nline one\nline two")
 
     monkeypatch.setattr(bikesim.validation.identify, "identified_eigenvalues", fail)
     status = main(["eig", "--params", "benchmark", "--source", "mujoco", "--mode", "exact", "--speeds", "1"])
@@ -815,7 +815,7 @@ def test_library_failure_exits_1_with_one_line(
     assert out == ""
     lines = err.splitlines()
     assert len(lines) == 1, err
-    assert lines[0].startswith("bikesim: error: compiling knife_edge.c failed")
+    assert lines[0].startswith("bikesim: error: compiling callback.c failed")
     assert "line two" in lines[0]
 
 

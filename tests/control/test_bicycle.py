@@ -105,10 +105,11 @@ def test_lqr_balances_where_zero_action_falls() -> None:
     try:
         for seed in range(3):
             with_lqr = run_episode(env, BicyclePolicy(env), seed)
-            assert not with_lqr.terminated and with_lqr.steps == 1000
+            steps = env.spec.max_episode_steps  # type: ignore[union-attr]
+            assert not with_lqr.terminated and with_lqr.steps == steps
             assert with_lqr.max_abs_steer_torque < 20.0
             without = run_episode(env, ZeroPolicy(), seed)
-            assert without.terminated and without.steps < 1000
+            assert without.terminated and without.steps < steps
     finally:
         env.close()
 

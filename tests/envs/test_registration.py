@@ -45,7 +45,7 @@ def test_ids_are_registered_whatever_the_import_order(imports: str) -> None:
         "print(env.spec.id, env.spec.max_episode_steps, type(env.unwrapped).__name__,\n"
         "      type(u.unwrapped).__name__)"
     )
-    assert _run(code) == "bikesim/Bicycle-v0 1000 BicycleEnv UnmannedBicycleEnv"
+    assert _run(code) == "bikesim/Bicycle-v0 500 BicycleEnv UnmannedBicycleEnv"  # 10 s of 20 ms
 
 
 def test_gymnasiums_module_form_needs_no_import() -> None:

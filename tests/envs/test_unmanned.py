@@ -84,13 +84,24 @@ def test_nan_action_is_refused() -> None:
         env.step(np.array([0.0, np.nan, 0.0]))
 
 
-def test_rollouts_step_the_unmanned_bicycle_instead_of_batching() -> None:
+def test_open_loop_rollouts_batch_the_unmanned_bicycle_as_stepping_does() -> None:
+    """The tilt torque is realized inside mj_step (native), so open-loop episodes run through
+    multithreaded mujoco.rollout and give what stepping gives, bit for bit — a random policy
+    (all three torques, falls included) as well as zero action; the LQR is stepped."""
     from bikesim.rollout import run_rollouts
 
-    result = run_rollouts(ENV_ID, policy="lqr", episodes=2, steps=50, seed=0)
-    assert result.metadata["batched_episodes"] == []
-    assert result.arrays["observations"].shape == (2, 51, 13)
-    assert not result.arrays["terminated"].any()
+    for policy in ("random", "zero"):
+        args: dict[str, object] = dict(policy=policy, episodes=3, steps=120, seed=4)
+        batched = run_rollouts(ENV_ID, **args)  # type: ignore[arg-type]
+        stepped = run_rollouts(ENV_ID, **args, batch=False)  # type: ignore[arg-type]
+        assert batched.metadata["batched_episodes"] == [0, 1, 2]
+        assert stepped.metadata["stepped_episodes"] == [0, 1, 2]
+        assert set(batched.arrays) == set(stepped.arrays)
+        for key, value in batched.arrays.items():
+            np.testing.assert_array_equal(value, stepped.arrays[key], err_msg=f"{policy}: {key}")
+    closed = run_rollouts(ENV_ID, policy="lqr", episodes=2, steps=50, seed=0)
+    assert closed.metadata["batched_episodes"] == [] and closed.arrays["observations"].shape == (2, 51, 13)
+    assert not closed.arrays["terminated"].any()
 
 
 # -- standstill: locked steer, initial-lean distribution, tilt-only LQR -------------------------
@@ -167,8 +178,11 @@ def test_standstill_tilt_model_predicts_the_response_to_a_tilt_pulse() -> None:
     """1 N m of tilt torque for 30 ms from rest, upright, steer locked: B and the lean after
     60 ms from MuJoCo and from the linear model closed with the env's tilt realization agree to
     0.4 % (the model ignores the tyres' and the steer lock's compliance and the stroke joints'
-    second-order kinematics); 2 % allowed."""
-    env = UnmannedBicycleEnv(target_speed=0.0, reset_noise_scale=0.0, lock_steer=True)
+    second-order kinematics); 2 % allowed.  At 0.25 ms steps, 10 ms per env step: the model is
+    continuous, and the realization's efforts are held over each physics step."""
+    env = UnmannedBicycleEnv(
+        target_speed=0.0, reset_noise_scale=0.0, lock_steer=True, mode="fast", frame_skip=40
+    )
     env.reset(seed=0)
     for k in range(6):
         obs, *_ = env.step(np.array([0.0, 0.0, 1.0 if k < 3 else 0.0], dtype=np.float32))

@@ -16,6 +16,7 @@ import pytest
 
 from bikesim.cli import main
 from bikesim.envs.bicycle import BicycleEnv
+from bikesim.envs.defaults import BICYCLE
 from bikesim.envs.observations import OBSERVATION
 from bikesim.rollout import RolloutInputError, run_rollouts, write_rollouts
 from bikesim.rollout import batched as batched_module
@@ -87,7 +88,7 @@ def test_cli_writes_arrays_with_documented_shapes(tmp_path: Path, capsys: pytest
     assert np.all(np.isfinite(arrays["observations"]))
     np.testing.assert_array_equal(arrays["actions"], 0.0)
     np.testing.assert_allclose(
-        arrays["times"], np.arange(T + 1) * 0.01 + np.zeros((N, 1)), rtol=0, atol=1e-12
+        arrays["times"], np.arange(T + 1) * BICYCLE.control_period + np.zeros((N, 1)), rtol=0, atol=1e-12
     )
     np.testing.assert_array_equal(arrays["info_time"], arrays["times"][:, 1:])
     np.testing.assert_array_equal(arrays["info_lean"], arrays["observations"][:, 1:, 0])
@@ -120,7 +121,8 @@ def test_json_sidecar(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
         "target_speed": 4.5,
     }
     assert meta["env"]["task"] == "heading" and meta["env"]["target_speed"] == 4.5
-    assert meta["env"]["frame_skip"] == 40 and meta["env"]["dt"] == pytest.approx(0.01)
+    # The fast mode at its 0.25 ms, the default control period kept.
+    assert meta["env"]["frame_skip"] == 80 and meta["env"]["dt"] == pytest.approx(BICYCLE.control_period)
     assert meta["params"]["rR"] == 0.3 and len(meta["params"]) == 26
     assert meta["policy"]["name"] == "zero"
     assert (meta["seed"], meta["episodes"], meta["steps"]) == (7, 2, 10)
@@ -335,7 +337,7 @@ def test_failure_leaves_no_partial_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, batch: bool
 ) -> None:
     if batch:
-        _failing_after(monkeypatch, batched_module, "after_step", 15)
+        _failing_after(monkeypatch, BicycleEnv, "outcome", 15)
     else:
         _failing_after(monkeypatch, BicycleEnv, "step", 15)
     out = tmp_path / "run.npz"
@@ -505,5 +507,6 @@ def test_video_of_episode_zero(tmp_path: Path) -> None:
     assert frames.shape == (11, 480, 640, 3)  # the reset and 10 steps
     assert frames.std() > 0
     meta = json.loads(out.with_suffix(".json").read_text(encoding="utf-8"))
-    assert meta["video"] == {"episode": 0, "frames": 11, "fps": 100, "file": "v.mp4"}
+    fps = round(1 / BICYCLE.control_period)
+    assert meta["video"] == {"episode": 0, "frames": 11, "fps": fps, "file": "v.mp4"}
     assert leftovers(tmp_path) == []

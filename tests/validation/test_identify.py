@@ -30,11 +30,30 @@ def params(request: pytest.FixtureRequest, heavy_front: WhippleParameters) -> Wh
     return BENCHMARK if request.param == "benchmark" else heavy_front
 
 
-@pytest.mark.parametrize("method", ["continuous", "step"])
+@pytest.mark.parametrize("method", ["continuous", "step", "manifold-step"])
 def test_exact_mode_eigenvalues(params: WhippleParameters, method: str) -> None:
     identified = identified_eigenvalues(params, SPEEDS, mode="exact", method=method)
     assert identified.shape == (len(SPEEDS), 4)
     assert max_eigenvalue_error(identified, eigenvalues(params, SPEEDS)) < EXACT_RTOL
+
+
+def test_manifold_step_map_has_rk4s_error_at_big_steps() -> None:
+    """At 5 ms the exact mode's step map, on its constraint manifold, carries RK4's truncation
+    error: the castering root at 10 m/s (λ ≈ −24.6 /s) off by ≈ (λ dt)⁴ / 120 relative —
+    where the full-state step map cannot even separate it from the drift modes at −1/τ."""
+    from bikesim.model import ModelOptions
+
+    ident = Identifier(
+        BENCHMARK, mode="exact", options=ModelOptions.for_timestep(0.005), method="manifold-step"
+    )
+    got = ident.eigenvalues(10.0).eigenvalues
+    ref = eigenvalues(BENCHMARK, [10.0])[0]
+    castering = float(np.min(ref.real))
+    predicted = (castering * 0.005) ** 4 / 120
+    error = max_eigenvalue_error([got], [ref])
+    assert 0.5 * predicted < error < 2.0 * predicted
+    with pytest.raises(ValueError, match="manifold-step"):
+        Identifier(BENCHMARK, mode="fast", method="manifold-step").eigenvalues(5.0)
 
 
 def test_fast_mode_eigenvalues(params: WhippleParameters) -> None:

@@ -1,6 +1,31 @@
-"""The native knife-edge callback of the exact contact mode: its C source
-(``knife_edge.c``) and the code that compiles, caches and installs it (:mod:`.build`)."""
+"""bikesim's native control callback: its C source (``callback.c``: the exact mode's
+constraints and the unmanned bicycle's tilt torque) and the code that compiles, caches and
+installs it (:mod:`.build`)."""
 
-from bikesim.sim.native.build import NativeBuildError, install_knife_edge_callback, knife_edge_callback
+from bikesim.sim.native.build import (
+    ENGAGED,
+    PLATFORM,
+    SLIP,
+    STATUS,
+    USERDATA,
+    NativeBuildError,
+    install_native_callback,
+    knife_edge_layout,
+    knife_edge_size,
+    limited_joints,
+    native_callback,
+)
 
-__all__ = ["NativeBuildError", "install_knife_edge_callback", "knife_edge_callback"]
+__all__ = [
+    "ENGAGED",
+    "PLATFORM",
+    "SLIP",
+    "STATUS",
+    "USERDATA",
+    "NativeBuildError",
+    "install_native_callback",
+    "knife_edge_layout",
+    "knife_edge_size",
+    "limited_joints",
+    "native_callback",
+]

@@ -1,13 +1,18 @@
-"""Build and load the knife-edge constraint callback (``knife_edge.c`` beside this module).
+"""Build and load bikesim's native control callback (``callback.c`` beside this module).
 
 The exact contact mode needs the rolling constraint forces inside MuJoCo's own
-pipeline (every RK4 stage, every finite-difference evaluation), at C speed and
-without the GIL; a ctypes function pointer installed as ``mjcb_control`` does
-that.  The C file is compiled on first use against the headers and the library
-of the installed ``mujoco`` wheel, and cached under ``$BIKESIM_CACHE_DIR``
-(default ``~/.cache/bikesim``) keyed by the source and the MuJoCo version, so an
-upgrade of MuJoCo rebuilds it.  A C compiler (``cc``) is required for the exact
-mode; the fast mode never uses it.
+pipeline (every RK4 stage, every finite-difference evaluation), and the unmanned
+bicycle's tilt torque is realized at every physics step: at C speed, without the GIL
+and inside multithreaded ``mujoco.rollout``, a ctypes function pointer installed as
+``mjcb_control`` does both.  The C file is compiled on first use against the headers and
+the library of the installed ``mujoco`` wheel, and cached under ``$BIKESIM_CACHE_DIR``
+(default ``~/.cache/bikesim``) keyed by the source and the MuJoCo version, so an upgrade
+of MuJoCo rebuilds it.  A C compiler (``cc``) is required for the exact mode and the
+unmanned bicycle's tilt torque; the plain bicycle's fast mode never uses it.
+
+The callback keeps its bookkeeping in ``mjData.userdata`` (:data:`USERDATA` slots): a
+status word that :class:`~bikesim.sim.Simulation` reads after each step (:data:`STATUS`),
+the step-start time of the held tilt efforts, and whether each wheel is engaged.
 """
 
 from __future__ import annotations
@@ -25,12 +30,64 @@ from typing import Any
 
 import mujoco
 
-SOURCE = Path(__file__).resolve().parent / "knife_edge.c"
-CALLBACK = "bikesim_knife_edge_control"
+from bikesim.sim.rolling import ENGAGE_HEIGHT, FLAT, KnifeEdgeConstraints
+
+SOURCE = Path(__file__).resolve().parent / "callback.c"
+CALLBACK = "bikesim_control"
+#: Slots of ``mjData.userdata`` the callback needs (``BIKESIM_USERDATA`` in ``callback.c``).
+USERDATA = 16
+#: ``userdata[0]``: 0, or the first failure the callback met; ``userdata[1]``: its time [s].
+STATUS = {
+    1: "the constraint matrix of the exact mode is singular",
+    2: "the tilt mechanism reached a singular pose",
+    3: "the model is too large for the native callback",
+}
+#: ``userdata[4:6]``: 1.0 while the rear / front wheel's rolling constraints act (exact mode).
+ENGAGED = slice(4, 6)
+#: ``userdata[6:8]``: the rear / front tyre's slip speed at its knife-edge contact [m/s]
+#: (exact mode; 0 for a wheel lying flat), as of the callback's last evaluation.
+SLIP = slice(6, 8)
+#: ``userdata[8:14]``: the platform pose (u [m], w [m], B [rad]) and its rates of the tilt
+#: realization, as of its last evaluation at a step start.
+PLATFORM = slice(8, 14)
+
+
+def limited_joints(spec: mujoco.MjSpec) -> list[Any]:
+    """The hinge and slide joints of ``spec`` with a range (``limited``, or ``auto`` with the
+    compiler's autolimits and a range given): the exact mode enforces their limits."""
+    auto = mujoco.mjtLimited.mjLIMITED_AUTO
+    return [
+        j
+        for j in spec.joints
+        if j.type in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        and (
+            j.limited == mujoco.mjtLimited.mjLIMITED_TRUE
+            or (j.limited == auto and spec.compiler.autolimits and j.range[0] < j.range[1])
+        )
+    ]
+
+
+def knife_edge_size(nconnect: int, nlimit: int) -> int:
+    """Length of the ``bikesim_knife_edge`` numeric (the layout at the top of callback.c)."""
+    return 7 + 8 * nconnect + 1 + 4 * nlimit + 3
+
+
+def knife_edge_layout(constraints: KnifeEdgeConstraints) -> list[float]:
+    """The ``bikesim_knife_edge`` numeric that makes the callback enforce ``constraints``."""
+    c = constraints
+    layout = [2.0, c.tau, c.bodies[0], c.radii[0], c.bodies[1], c.radii[1], len(c.connects)]
+    for body_a, anchor_a, body_b, anchor_b in c.connects:
+        layout += [body_a, body_b, *anchor_a, *anchor_b]
+    layout.append(len(c.limits))
+    for limit in c.limits:
+        layout += list(limit)
+    layout += [FLAT, ENGAGE_HEIGHT, float(c.unilateral)]
+    assert len(layout) == knife_edge_size(len(c.connects), len(c.limits))
+    return [float(x) for x in layout]
 
 
 class NativeBuildError(RuntimeError):
-    """The knife-edge callback could not be compiled or loaded."""
+    """The native callback could not be compiled or loaded."""
 
 
 def _cache_dir() -> Path:
@@ -52,7 +109,7 @@ def library_path() -> Path:
     include = lib.parent / "include"
     source = SOURCE.read_bytes()
     key = hashlib.sha256(source + mujoco.__version__.encode() + str(lib).encode()).hexdigest()[:16]
-    target = _cache_dir() / f"knife_edge-{key}{sysconfig.get_config_var('SHLIB_SUFFIX') or '.so'}"
+    target = _cache_dir() / f"callback-{key}{sysconfig.get_config_var('SHLIB_SUFFIX') or '.so'}"
     if target.exists():
         return target
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
@@ -83,27 +140,29 @@ def library_path() -> Path:
 
 
 @cache
-def knife_edge_callback() -> Any:
+def native_callback() -> Any:
     """The C ``mjcb_control`` function (loaded once per process)."""
     try:
         lib = ctypes.CDLL(str(library_path()))
     except OSError as exc:
-        raise NativeBuildError(f"loading the knife-edge callback failed: {exc}") from None
+        raise NativeBuildError(f"loading the native callback failed: {exc}") from None
     return getattr(lib, CALLBACK)
 
 
-def install_knife_edge_callback() -> None:
+def install_native_callback() -> None:
     """Install the callback as ``mjcb_control`` (idempotent).
 
-    The callback acts only on models carrying the ``bikesim_knife_edge`` numeric,
-    so other models in the process are unaffected.  Refuses to replace a control
+    The callback acts only on models carrying its ``bikesim_knife_edge`` or ``bikesim_tilt``
+    numeric, so other models in the process are unaffected.  Refuses to replace a control
     callback installed by someone else.
     """
-    callback = knife_edge_callback()
+    callback = native_callback()
     current = mujoco.get_mjcb_control()
     if (
         current is not None
         and ctypes.cast(current, ctypes.c_void_p).value != ctypes.cast(callback, ctypes.c_void_p).value
     ):
-        raise NativeBuildError("mjcb_control is already set by another component; the exact mode needs it")
+        raise NativeBuildError(
+            "mjcb_control is already set by another component; the exact mode and the tilt torque need it"
+        )
     mujoco.set_mjcb_control(callback)

@@ -1,0 +1,121 @@
+"""Sampled runs of a MuJoCo bicycle: :func:`sample_run` (behind :meth:`Simulation.run`).
+
+A run samples lean, steer, yaw, speed and energy every ``sample`` seconds from the current
+state until a duration or a fall, as
+:meth:`bikesim.reference.simulate.ReferenceSimulator.run` does for the reference.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from bikesim.parameters import ParameterError
+from bikesim.states import UprightState
+
+if TYPE_CHECKING:
+    from bikesim.sim.simulation import Simulation
+
+FloatArray = NDArray[np.float64]
+
+#: An interval may miss a whole number of timesteps (or of control periods) by this
+#: fraction of itself (round-off).
+INTERVAL_TOL = 1e-9
+
+
+def steps_per(interval: float, unit: float, name: str, unit_name: str = "timestep") -> int:
+    """How many ``unit`` [s] make up ``interval`` [s]: a whole number >= 1, else
+    :class:`~bikesim.parameters.ParameterError` naming ``name``."""
+    steps = round(interval / unit)
+    if steps < 1 or abs(steps * unit - interval) > INTERVAL_TOL * interval:
+        raise ParameterError(f"{name}: {interval!r} s is not a multiple of the {unit_name} {unit!r} s")
+    return steps
+
+
+#: A quantity sampled by :meth:`Simulation.run`: a function of the simulation (a number or an array).
+Measure = Callable[["Simulation"], "float | ArrayLike"]
+#: A controller called by :meth:`Simulation.run` at the start of every control period with
+#: the simulation and the period's start time ``k × period`` [s]; it sets ``data.ctrl``.
+Control = Callable[["Simulation", float], None]
+
+
+@dataclass(frozen=True)
+class SimulationRun:
+    """A MuJoCo run sampled at ``t`` (:meth:`Simulation.run`); angles in rad, Meijaard signs."""
+
+    t: FloatArray
+    """Sample times k × sample [s] from the start of the run (index 0: the start)."""
+    lean: FloatArray
+    steer: FloatArray
+    yaw: FloatArray
+    """Heading ψ, continuous (not wrapped to (−π, π], as the reference's)."""
+    speed: FloatArray
+    """v = r_R × rear wheel spin rate [m/s]."""
+    energy: FloatArray
+    """Kinetic + gravitational potential energy [J]."""
+    measured: dict[str, FloatArray] = field(default_factory=dict)
+    """The ``measure=`` quantities, one row per sample."""
+    stopped: str | None = None
+    """Why the run ended early (the fall limit was reached), or None."""
+    stopped_at: float | None = None
+    """Simulation time of the sample at which it stopped [s], or None."""
+
+
+def sample_run(
+    sim: Simulation,
+    initial: UprightState | None,
+    duration: float,
+    sample: float = 0.01,
+    *,
+    fall_lean: float | None = math.radians(45.0),
+    control: Control | None = None,
+    period: float | None = None,
+    measure: Mapping[str, Measure] | None = None,
+) -> SimulationRun:
+    """The run of :meth:`Simulation.run` (see there)."""
+    if initial is not None:
+        sim.set_upright(initial)
+    dt = sim.timestep
+    steps_per(sample, dt, "sample")  # a whole number of steps (checked)
+    control_period = sample if period is None else period
+    per_period = steps_per(control_period, dt, "period")
+    periods = steps_per(sample, control_period, "sample", "control period")
+    n = math.floor(duration / sample + INTERVAL_TOL)
+    grid = np.linspace(0.0, n * sample, n + 1)
+    extra = dict(measure or {})
+    rows: list[tuple[float, ...]] = []
+    measured: dict[str, list[object]] = {name: [] for name in extra}
+    stopped, stopped_at = None, None
+    k_control = 0
+    for k in range(n + 1):
+        if k > 0:
+            for _ in range(periods):
+                if control is not None:
+                    control(sim, k_control * control_period)
+                k_control += 1
+                sim.step(per_period)
+        lean = sim.lean()
+        rows.append((lean, sim.steer(), sim.yaw_roll_pitch()[0], sim.forward_speed(), sim.energy()))
+        for name, quantity in extra.items():
+            measured[name].append(quantity(sim))
+        if fall_lean is not None and abs(lean) >= fall_lean:
+            stopped = f"lean reached {math.degrees(fall_lean):g} deg at t = {grid[k]:.6g} s"
+            stopped_at = sim.time
+            break
+    lean_s, steer_s, yaw_s, speed_s, energy_s = (np.array(column) for column in zip(*rows, strict=True))
+    return SimulationRun(
+        t=grid[: len(rows)],
+        lean=lean_s,
+        steer=steer_s,
+        yaw=np.unwrap(yaw_s),
+        speed=speed_s,
+        energy=energy_s,
+        measured={name: np.array(values) for name, values in measured.items()},
+        stopped=stopped,
+        stopped_at=stopped_at,
+    )
