@@ -8,8 +8,8 @@ Writes the policy (``ppo_balance_3mps.zip`` with its ``vecnormalize.pkl``), the 
 curve (``learning_curve.png``, ``monitor.csv``) and ``evaluation.json``/``.md`` (success
 over 100 seeded episodes: not terminated within the 10 s episode) to ``--out``.
 Actions are normalized to [−1, 1] with gymnasium's ``RescaleAction``; observations and
-rewards with stable-baselines3's ``VecNormalize``.  Control at 50 Hz (frame_skip 80 at
-the default 0.25 ms step).
+rewards with stable-baselines3's ``VecNormalize``.  Control at 50 Hz (the fast mode,
+frame_skip 80 at its 0.25 ms step).
 """
 
 from __future__ import annotations
@@ -28,9 +28,13 @@ from gymnasium.wrappers import RescaleAction
 import bikesim  # noqa: F401  (registers the environments)
 
 ENV_ID = "bikesim/Bicycle-v0"
+#: The shipped policy's setting: the fast mode at its 0.25 ms, 80 steps per action (20 ms);
+#: named explicitly, as the environment's defaults have since become the exact mode at 5 ms.
 ENV_KWARGS: dict[str, Any] = {
     "task": "balance",
     "target_speed": 3.0,
+    "mode": "fast",
+    "timestep": 0.00025,
     "frame_skip": 80,
     "max_episode_steps": 500,
 }

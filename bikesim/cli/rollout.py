@@ -47,9 +47,9 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
     rollout.add_argument(
         "--steps",
         type=int_arg(1),
-        default=1000,
+        default=500,
         metavar="T",
-        help="most control steps per episode; default 1000",
+        help="most control steps per episode; default 500 (the envs' 10 s episode at 20 ms per step)",
     )
     rollout.add_argument(
         "--seed",
