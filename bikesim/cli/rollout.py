@@ -8,6 +8,7 @@ from typing import Any
 
 from bikesim.cli.args import NamedParameters, UsageError, add_command, add_mode_option, int_arg, speed_arg
 from bikesim.cli.output import dumps
+from bikesim.envs.defaults import BICYCLE
 from bikesim.envs.tasks import TASKS
 
 #: The most control steps (episodes x steps) one ``bikesim rollout`` may record.
@@ -47,9 +48,9 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
     rollout.add_argument(
         "--steps",
         type=int_arg(1),
-        default=500,
+        default=BICYCLE.max_episode_steps,
         metavar="T",
-        help="most control steps per episode; default 500 (the envs' 10 s episode at 20 ms per step)",
+        help=f"most control steps per episode; default {BICYCLE.max_episode_steps} (the envs' episode)",
     )
     rollout.add_argument(
         "--seed",

@@ -18,6 +18,7 @@ from bikesim.envs.defaults import BICYCLE, EnvDefaults
 from bikesim.envs.observations import OBSERVATION
 from bikesim.envs.tasks import TASKS, Observation, RewardWeights, make_task, wrap_angle
 from bikesim.model import ModelOptions, names
+from bikesim.model.bicycle import FRAME_CONTYPE
 from bikesim.parameters import WhippleParameters, resolve_parameters
 from bikesim.sim.modes import check_mode
 from bikesim.sim.physics import SimulationDiverged
@@ -214,10 +215,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         obs_low = np.array([o[2] for o in self.observation_spec])
         obs_high = np.array([o[3] for o in self.observation_spec])
         self.observation_space = spaces.Box(low=obs_low, high=obs_high, dtype=np.float64)
-        self._floor = m.geom(names.FLOOR).id
-        # The frame, fork, handlebar, rider (and mechanism) geoms: they, and only they, collide
-        # with the floor, so any contact of theirs is the bicycle on the ground.
-        self._body_geoms = np.array([m.geom_group[i] == 2 for i in range(m.ngeom)])
+        # Frame, fork, handlebar, rider (and mechanism): only they collide with the floor.
+        self._body_geoms = (m.geom_contype & FRAME_CONTYPE) != 0
         self._last_obs = np.zeros(len(self.observation_spec))
         self.render_mode = render_mode
         self._renderer: Any = None
@@ -244,9 +243,10 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.sim.set_upright(state)
         obs_state = self._task_observation()
         self.task.reset(rng, obs_state)
-        obs = self._observation(obs_state)
+        heading_error = self.task.heading_error(obs_state)
+        obs = self._observation(obs_state, heading_error)
         self._last_obs = obs
-        return obs, self._info(obs_state, diverged=False)
+        return obs, self._info(obs_state, heading_error)
 
     def step(self, action: Any) -> tuple[FloatArray, float, bool, bool, dict]:
         a = np.asarray(action, dtype=np.float64).reshape(-1)
@@ -291,7 +291,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         obs = self._observation(state, heading_error)
         self._last_obs = obs
         fallen = abs(state.lean) > self.fall_lean or self._touches_ground()
-        info = self._info(state, diverged=False, heading_error=heading_error)
+        info = self._info(state, heading_error)
         for k, v in terms.items():
             info[_REWARD_KEYS[k]] = v
         return obs, float(sum(terms.values())), bool(fallen), info
@@ -383,7 +383,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     def _task_observation(self) -> Observation:
         return self.sim.motion()
 
-    def _observation(self, s: Observation, heading_error: float | None = None) -> FloatArray:
+    def _observation(self, s: Observation, heading_error: float) -> FloatArray:
         return np.array(
             [
                 s.lean,
@@ -393,7 +393,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
                 s.speed,
                 s.speed - self.target_speed,
                 s.yaw_rate,
-                self.task.heading_error(s) if heading_error is None else heading_error,
+                heading_error,
                 self.task.target_distance(s),
                 *self._extra_observation(),
             ]
@@ -407,14 +407,14 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         geoms = d.contact.geom[: d.ncon]
         return bool(np.any(self._body_geoms[geoms]))
 
-    def _info(self, s: Observation, diverged: bool, heading_error: float | None = None) -> dict[str, Any]:
+    def _info(self, s: Observation, heading_error: float) -> dict[str, Any]:
         return {
             "lean": s.lean,
             "steer": s.steer,
             "speed": s.speed,
-            "heading_error": self.task.heading_error(s) if heading_error is None else heading_error,
+            "heading_error": heading_error,
             "slip": max(self.sim.slip_speeds().tolist()),
             "energy": self.sim.energy(),
-            "diverged": diverged,
+            "diverged": False,  # a diverged step builds its own info
             "time": self.sim.time,
         }

@@ -130,7 +130,7 @@ class UnmannedBicycleEnv(BicycleEnv):
         self.joints: MechanismJoints = self.sim.joints
         self.design_params = frozen_parameters(self.params, self.mechanism)
         m = self.sim.model
-        self._pedal, self._steer = m.actuator(names.PEDAL).id, m.actuator(names.STEER_MOTOR).id
+        self._steer = m.actuator(names.STEER_MOTOR).id
         if lock_steer:
             lock_steer_joint(self.sim)
 

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from bikesim.rollout.errors import RolloutInputError
-from bikesim.rollout.run import DEFAULT_ENV, RolloutResult, run_rollouts
+from bikesim.rollout.run import DEFAULT_ENV, DEFAULT_STEPS, RolloutResult, run_rollouts
 
 
 @contextlib.contextmanager
@@ -68,7 +68,7 @@ def write_rollouts(
     env_kwargs: Mapping[str, Any] | None = None,
     policy: str = "zero",
     episodes: int = 1,
-    steps: int = 1000,
+    steps: int = DEFAULT_STEPS,
     seed: int = 0,
     *,
     batch: bool = True,

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from bikesim import __version__
+from bikesim.envs.defaults import BICYCLE
 from bikesim.parameters import WhippleParameters
 from bikesim.rollout.batched import batched_episodes
 from bikesim.rollout.episodes import (
@@ -34,6 +35,8 @@ if TYPE_CHECKING:
     import gymnasium as gym
 
 DEFAULT_ENV = "bikesim/Bicycle-v0"
+#: Default control steps per episode: the envs' whole episode at their defaults (10 s).
+DEFAULT_STEPS = BICYCLE.max_episode_steps
 #: Format tag written to the JSON sidecar.
 FORMAT = "bikesim-rollout/1"
 
@@ -85,7 +88,7 @@ def run_rollouts(
     env_kwargs: Mapping[str, Any] | None = None,
     policy: str = "zero",
     episodes: int = 1,
-    steps: int = 1000,
+    steps: int = DEFAULT_STEPS,
     seed: int = 0,
     *,
     batch: bool = True,

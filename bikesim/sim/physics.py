@@ -23,15 +23,9 @@ class SimulationDiverged(RuntimeError):
     """The simulation produced a non-finite state or MuJoCo raised a warning."""
 
 
-def check_divergence(data: mujoco.MjData) -> None:
-    """Raise :class:`SimulationDiverged` if MuJoCo has raised a warning or the state is not finite."""
-    counts = data.warning.number
-    if not counts.any() and math.isfinite(data.qpos @ data.qpos + data.qvel @ data.qvel):
-        return  # the common case, checked in a few microseconds
-    _raise_divergence(data)
-
-
-def _raise_divergence(data: mujoco.MjData) -> None:
+def _raise_if_diverged(data: mujoco.MjData) -> None:
+    """Raise :class:`SimulationDiverged` if MuJoCo has raised a warning or the state is not
+    finite (called when the fast check of :meth:`Physics.step` fails)."""
     counts = data.warning.number
     warned = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)] if counts.any() else []
     if warned or not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
@@ -88,8 +82,8 @@ class Physics:
         mujoco.mj_step(self.model, self.data, nstep)
         self._stale = True
         q, v = self._qpos, self._qvel
-        if self._warnings.any() or not math.isfinite(q @ q + v @ v):
-            _raise_divergence(self.data)
+        if self._warnings.any() or not math.isfinite(q @ q + v @ v):  # the common case is fast
+            _raise_if_diverged(self.data)
 
     def forward(self) -> None:
         """Recompute the derived quantities of the current state (the trajectory is unchanged)."""

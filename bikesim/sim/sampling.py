@@ -1,4 +1,4 @@
-"""Sampled runs of a MuJoCo bicycle: :func:`sample_run` (behind :meth:`Simulation.run`).
+"""Sampled runs of a MuJoCo bicycle: :func:`sample_run`, which is :meth:`Simulation.run`.
 
 A run samples lean, steer, yaw, speed and energy every ``sample`` seconds from the current
 state until a duration or a fall, as
@@ -77,7 +77,20 @@ def sample_run(
     period: float | None = None,
     measure: Mapping[str, Measure] | None = None,
 ) -> SimulationRun:
-    """The run of :meth:`Simulation.run` (see there)."""
+    """Step for ``duration`` s from ``initial`` (:meth:`Simulation.set_upright`, which also zeroes the
+    controls; ``None``: from the current state), sampling every ``sample`` s, until the
+    end or a fall.
+
+    Mirrors :meth:`bikesim.reference.simulate.ReferenceSimulator.run`: samples at
+    t = 0, sample, …, n × sample with n = ⌊duration / sample⌋ (a duration a hair short of
+    one more sample counts it), lean, steer, yaw, speed and energy at each, and the run
+    stops at the first sample with |lean| ≥ ``fall_lean`` [rad] (``None``: never).
+    ``sample`` must be a multiple of the timestep.  ``control(sim, t)`` is called at the
+    start of every ``period`` s (default: every sample; a multiple of the timestep that
+    divides ``sample``) and sets the controls, which are held over the period;
+    ``measure`` adds named quantities to the samples (:attr:`SimulationRun.measured`).
+    Raises :class:`~bikesim.sim.physics.SimulationDiverged` if the simulation diverges.
+    """
     if initial is not None:
         sim.set_upright(initial)
     dt = sim.timestep

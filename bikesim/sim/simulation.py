@@ -11,7 +11,6 @@ as :meth:`bikesim.reference.simulate.ReferenceSimulator.run` does for the refere
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 
 import mujoco
 import numpy as np
@@ -41,7 +40,7 @@ from bikesim.sim.native import (
 )
 from bikesim.sim.physics import Physics, SimulationDiverged
 from bikesim.sim.rolling import TYRE_GAP, KnifeEdgeConstraints
-from bikesim.sim.sampling import Control, Measure, SimulationRun, sample_run
+from bikesim.sim.sampling import sample_run
 from bikesim.states import BicycleMotion, UprightState
 
 FloatArray = NDArray[np.float64]
@@ -281,41 +280,8 @@ class Simulation(Physics):
 
     # -- runs -------------------------------------------------------------------------
 
-    def run(
-        self,
-        initial: UprightState | None,
-        duration: float,
-        sample: float = 0.01,
-        *,
-        fall_lean: float | None = math.radians(45.0),
-        control: Control | None = None,
-        period: float | None = None,
-        measure: Mapping[str, Measure] | None = None,
-    ) -> SimulationRun:
-        """Step for ``duration`` s from ``initial`` (:meth:`set_upright`, which also zeroes the
-        controls; ``None``: from the current state), sampling every ``sample`` s, until the
-        end or a fall.
-
-        Mirrors :meth:`bikesim.reference.simulate.ReferenceSimulator.run`: samples at
-        t = 0, sample, …, n × sample with n = ⌊duration / sample⌋ (a duration a hair short of
-        one more sample counts it), lean, steer, yaw, speed and energy at each, and the run
-        stops at the first sample with |lean| ≥ ``fall_lean`` [rad] (``None``: never).
-        ``sample`` must be a multiple of the timestep.  ``control(sim, t)`` is called at the
-        start of every ``period`` s (default: every sample; a multiple of the timestep that
-        divides ``sample``) and sets the controls, which are held over the period;
-        ``measure`` adds named quantities to the samples (:attr:`SimulationRun.measured`).
-        Raises :class:`~bikesim.sim.physics.SimulationDiverged` if the simulation diverges.
-        """
-        return sample_run(
-            self,
-            initial,
-            duration,
-            sample,
-            fall_lean=fall_lean,
-            control=control,
-            period=period,
-            measure=measure,
-        )
+    #: The sampled run (:func:`bikesim.sim.sampling.sample_run`, with this simulation).
+    run = sample_run
 
     # -- physical accessors (Meijaard conventions) --------------------------------------
 
@@ -330,13 +296,12 @@ class Simulation(Physics):
         self._sync()
         angles = yaw_roll_pitch_from_matrix(self.data.xmat[self._rear_frame])
         yaw, lean, _ = angles
-        q, v = self._qpos.tolist(), self._qvel.tolist()
+        v = self._qvel.tolist()
         yaw_rate, lean_rate, _ = yaw_roll_pitch_rates(angles, v[3:6])
-        fq = self._free_qpos
-        x, y, _ = point_from_mujoco(q[fq], q[fq + 1], q[fq + 2]).tolist()
+        x, y = self.ground_position()
         return BicycleMotion(
             lean,
-            q[self._steer_q],
+            self.steer(),
             lean_rate,
             v[self._steer_v],
             v[self._rear_v] * self.params.rR,

@@ -113,10 +113,10 @@ class UnmannedSimulation(Simulation):
 
     def _tilt_layout(self, tilt: TiltTorqueController) -> list[float]:
         """The ``bikesim_tilt`` numeric of ``native/callback.c``."""
-        m, model, mech = self.model, self.model, self.mechanism
+        m, mech = self.model, self.mechanism
         joints = PSI_JOINTS + DELTA_JOINTS
         layout = [float(self._tilt_actuator)]
-        layout += [float(model.actuator(a).id) for a in MECHANISM_ACTUATORS]
+        layout += [float(m.actuator(a).id) for a in MECHANISM_ACTUATORS]
         layout += [float(m.joint(j).qposadr[0]) for j in joints]
         layout += [float(m.joint(j).dofadr[0]) for j in joints]
         layout += [mech.nominal_angle, mech.b, mech.a, mech.L, mech.nominal_height]

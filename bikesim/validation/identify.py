@@ -80,11 +80,6 @@ class Identifier:
         ``"continuous"`` or ``"step"`` (module docstring).
     eps:
         Finite-difference step for positions [rad, m] and velocities [rad/s, m/s].
-    baumgarte_timeconst:
-        Exact mode: as for :class:`~bikesim.sim.Simulation`.  Its drift modes sit at ≈ −1/τ;
-        at big steps (τ = 4 dt ≥ 1/60 s) they come below :data:`SLOW_CUTOFF`, so the step map
-        is then identified with τ = dt (the lean–steer modes, on the constraint manifold,
-        do not depend on τ).
     """
 
     def __init__(
@@ -94,11 +89,10 @@ class Identifier:
         options: ModelOptions | None = None,
         method: str = "continuous",
         eps: float = 1e-6,
-        baumgarte_timeconst: float | None = None,
     ) -> None:
         if method not in METHODS:
             raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {method!r}")
-        self.sim = Simulation(params, mode=mode, options=options, baumgarte_timeconst=baumgarte_timeconst)
+        self.sim = Simulation(params, mode=mode, options=options)
         self.method = method
         self.eps = eps
         m = self.sim.model

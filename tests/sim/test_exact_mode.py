@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from bikesim.model import ModelOptions, build_scene_spec, names
+from bikesim.model.bicycle import FRAME_CONTYPE
 from bikesim.parameters import BENCHMARK
 from bikesim.sim import Simulation, UprightState
 from bikesim.sim.rolling import ENGAGE_HEIGHT, KnifeEdgeConstraints
@@ -46,7 +47,7 @@ def test_a_fall_ends_with_the_bicycle_lying_on_the_floor(
     assert np.all(np.diff(run.energy[landed + 100 :]) < 0.5)
     assert run.energy[-1] < run.energy[landed + 100]
     m, d = sim.model, sim.data
-    frame = np.array([m.geom_group[g] == 2 for g in range(m.ngeom)])
+    frame = (m.geom_contype & FRAME_CONTYPE) != 0
     sim.forward()
     assert d.ncon > 0 and frame[d.contact.geom[: d.ncon]].any()  # the frame on the floor
 
