@@ -22,6 +22,7 @@ from bikesim.model.bicycle import FRAME_CONTYPE
 from bikesim.parameters import WhippleParameters, resolve_parameters
 from bikesim.sim.modes import check_mode
 from bikesim.sim.physics import SimulationDiverged
+from bikesim.sim.sampling import steps_per
 from bikesim.sim.simulation import Simulation
 from bikesim.states import UprightState
 
@@ -109,7 +110,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | ``params``          | "benchmark" | preset name, .toml/.json path, or WhippleParameters     |
     | ``mode``            | "exact"     | contact mode: "exact" or "fast"                         |
     | ``timestep``        | None        | physics timestep [s]; None = 0.005 (exact), 0.00025 (fast) |
-    | ``frame_skip``      | None        | physics steps per env step; None = 20 ms / timestep     |
+    | ``frame_skip``      | None        | physics steps per env step; None = 20 ms / timestep (whole) |
     | ``task``            | "balance"   | "balance", "heading" or "path"                          |
     | ``target_speed``    | 5.0         | [m/s]                                                   |
     | ``initial_speed``   | None        | [m/s]; None = target speed                              |
@@ -122,8 +123,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
 
     ## Version History
 
-    * v0: pedal and steer torques; balance, heading and path tasks.  Defaults after 0.1.0:
-      exact mode, 5 ms, 20 ms per env step (were: fast mode, 0.25 ms × 40, 10 ms).
+    * v0: pedal, steer torques; 3 tasks.  After 0.1.0: exact, 5 ms, 20 ms (was fast, 0.25 ms × 40).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
@@ -169,8 +169,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         )
         mode = check_mode(self.defaults.mode if mode is None else mode)
         options = ModelOptions.for_timestep(self.defaults.timestep(mode) if timestep is None else timestep)
-        if frame_skip is None:
-            frame_skip = self.defaults.frame_skip(options.timestep)
+        if frame_skip is None:  # the default control period, in whole steps
+            frame_skip = steps_per(self.defaults.control_period, options.timestep, "frame_skip")
         if task not in TASKS:
             raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {task!r}")
         if not (isinstance(frame_skip, int) and frame_skip >= 1):

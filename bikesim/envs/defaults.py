@@ -5,7 +5,8 @@ reference and simulated seconds per wall second side by side for candidate setti
 picks the most accurate one that meets the speed floors (``docs/results/env_defaults.md``).
 The control period belongs to the task and stays when the contact mode changes; the
 timestep belongs to the mode (the fast mode needs its 0.25 ms, the exact mode is exact to
-~1e-9 rad at 5 ms), and the default frame skip is the control period over the timestep.
+~1e-9 rad at 5 ms), and the default frame skip is the control period over the timestep (a
+timestep that does not divide it needs an explicit frame skip).
 """
 
 from __future__ import annotations
@@ -30,10 +31,6 @@ class EnvDefaults:
     def timestep(self, mode: str | None = None) -> float:
         """The timestep of ``mode`` (a mode of :mod:`bikesim.sim.modes`; default: the default's)."""
         return self.timesteps[self.mode if mode is None else mode]
-
-    def frame_skip(self, timestep: float) -> int:
-        """Physics steps per env step: the control period over ``timestep``, at least 1."""
-        return max(1, round(self.control_period / timestep))
 
     @property
     def max_episode_steps(self) -> int:

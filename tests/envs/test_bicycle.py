@@ -115,6 +115,11 @@ def test_bad_options_fail_at_construction(tmp_path) -> None:
         gym.make(ENV_ID, task="slalom")
     with pytest.raises(ValueError, match="^frame_skip"):
         gym.make(ENV_ID, frame_skip=0)
+    # A timestep that does not divide the default 20 ms needs its frame skip given.
+    with pytest.raises(
+        ParameterError, match=r"^frame_skip: 0\.02 s is not a multiple of the timestep 0\.003 s"
+    ):
+        gym.make(ENV_ID, timestep=0.003)
     with pytest.raises(ValueError, match="^reward_weights: unknown term 'speeed'"):
         gym.make(ENV_ID, reward_weights={"speeed": 1.0})
     bad = tmp_path / "bike.toml"
