@@ -25,10 +25,13 @@ import json
 import math
 import numbers
 import tomllib
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from bikesim.inertia import BODIES, TriangleInequalityWarning, principal_moments, triangle_excesses
 
 __all__ = [
     "BENCHMARK",
@@ -41,11 +44,6 @@ __all__ = [
     "save_parameters",
 ]
 
-#: Relative tolerance of the inertia triangle inequality.  The benchmark wheels
-#: are within 0.5 % of the thin-disk limit I_yy = 2 I_xx, so the rule is applied
-#: with the equality allowed up to floating-point round-off.
-_TRIANGLE_RTOL = 1e-12
-
 
 class ParameterError(ValueError):
     """A parameter set that breaks a rule; the message names the field and the rule."""
@@ -57,7 +55,10 @@ class WhippleParameters:
 
     Axes: x forward, y right, z down, origin at the rear contact point; SI units.
     Construction validates every rule (see :meth:`validate`) and raises
-    :class:`ParameterError`; nothing is clamped.  Make variants with
+    :class:`ParameterError`; nothing is clamped.  Principal moments that break the triangle
+    inequality (measurement error in measured sets) give a
+    :class:`~bikesim.inertia.TriangleInequalityWarning` instead: the reference models are
+    defined for them, the MuJoCo model is not (:mod:`bikesim.inertia`).  Make variants with
     :func:`dataclasses.replace`.
     """
 
@@ -140,14 +141,22 @@ class WhippleParameters:
                 raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)!r}")
         if not abs(self.lam) < math.pi / 2:
             raise ParameterError(f"lam: steer axis tilt must satisfy |lam| < pi/2, got {self.lam!r}")
-        for body in ("R", "F"):
-            ixx, iyy = getattr(self, f"I{body}xx"), getattr(self, f"I{body}yy")
-            _check_inertia(f"I{body}xx, I{body}yy", ((ixx, 0.0, 0.0), (0.0, iyy, 0.0), (0.0, 0.0, ixx)))
-        for body in ("B", "H"):
-            ixx, iyy, izz, ixz = (getattr(self, f"I{body}{k}") for k in ("xx", "yy", "zz", "xz"))
-            _check_inertia(
-                f"I{body}xx, I{body}yy, I{body}zz, I{body}xz",
-                ((ixx, 0.0, ixz), (0.0, iyy, 0.0), (ixz, 0.0, izz)),
+        for fields in BODIES.values():
+            names = [f for f in fields if f is not None]
+            xx, yy = getattr(self, names[0]), getattr(self, names[1])
+            zz, xz = (getattr(self, names[2]), getattr(self, names[3])) if len(names) == 4 else (xx, 0.0)
+            principal = principal_moments(xx, yy, zz, xz)
+            if principal[0] <= 0.0:
+                raise ParameterError(
+                    f"{', '.join(names)}: inertia tensor must be positive definite; principal moments "
+                    f"{', '.join(f'{m:.6g}' for m in principal)} kg m²"
+                )
+        for excess in triangle_excesses(self):
+            warnings.warn(
+                TriangleInequalityWarning(
+                    f"{excess.describe()}; the reference models accept it, the MuJoCo model needs it balanced"
+                ),
+                stacklevel=4,
             )
         self._validate_geometry()
 
@@ -198,25 +207,6 @@ class WhippleParameters:
                 f"{', '.join(expected)}"
             )
         return cls(**{k: values[k] for k in expected})
-
-
-def _check_inertia(fields: str, tensor: tuple[tuple[float, float, float], ...]) -> None:
-    """Positive definiteness and the triangle inequality for a symmetric 3×3 inertia tensor."""
-    (a, _, b), (_, iyy, _), (_, _, d) = tensor
-    # The tensor is block-diagonal (x–z block and y); its principal moments are
-    # iyy and the two eigenvalues of [[a, b], [b, d]].
-    mean, half_diff = 0.5 * (a + d), math.hypot(0.5 * (a - d), b)
-    principal = sorted((iyy, mean - half_diff, mean + half_diff))
-    if principal[0] <= 0.0:
-        raise ParameterError(
-            f"{fields}: inertia tensor must be positive definite; principal moments "
-            f"{', '.join(f'{p:.6g}' for p in principal)} kg m²"
-        )
-    if principal[0] + principal[1] < principal[2] * (1.0 - _TRIANGLE_RTOL):
-        raise ParameterError(
-            f"{fields}: principal moments {', '.join(f'{p:.6g}' for p in principal)} kg m² break "
-            "the triangle inequality (each must be <= the sum of the other two)"
-        )
 
 
 def fork_offset(p: WhippleParameters) -> float:
@@ -325,14 +315,21 @@ def write_parameter_file(values: Mapping[str, Any], path: str | Path) -> None:
 
 
 def resolve_parameters(spec: str | Path | WhippleParameters) -> WhippleParameters:
-    """A preset name (``benchmark``), a path to a ``.toml``/``.json`` file, or parameters."""
+    """A preset name (``benchmark``), a path to a ``.toml``/``.json`` file, a BicycleParameters
+    ``<Name>Benchmark.txt`` file or bicycle folder (nominal values; :mod:`bikesim.measured`),
+    or parameters."""
+    from bikesim.measured import is_benchmark_spec, read_benchmark_file
+
     if isinstance(spec, WhippleParameters):
         return spec
     if isinstance(spec, str) and spec in PRESETS:
         return PRESETS[spec]
+    if is_benchmark_spec(spec):
+        return read_benchmark_file(spec).nominal
     path = Path(spec)
     if path.suffix.lower() not in (".toml", ".json"):
         raise ParameterError(
-            f"params: {str(spec)!r} is neither a preset ({', '.join(PRESETS)}) nor a .toml/.json file"
+            f"params: {str(spec)!r} is neither a preset ({', '.join(PRESETS)}) nor a .toml/.json file, "
+            "a BicycleParameters <Name>Benchmark.txt or a bicycle folder"
         )
     return load_parameters(path)

@@ -46,9 +46,16 @@ class Layer:
 LAYERS = (
     Layer(
         "parameters",
-        ("bikesim.parameters", "bikesim.conventions", "bikesim.states", "bikesim._lazy"),
+        (
+            "bikesim.parameters",
+            "bikesim.conventions",
+            "bikesim.states",
+            "bikesim._lazy",
+            "bikesim.inertia",
+            "bikesim.measured",
+        ),
         (),
-        "the 26 symbols, frames and signs, initial states",
+        "the 26 symbols, frames and signs, initial states, measured sets",
     ),
     Layer(
         "mechanism", ("bikesim.mechanism",), ("parameters",), "the tilt mechanism's parameters, kinematics"

@@ -1,15 +1,29 @@
-"""Train PPO (stable-baselines3) on ``balance`` at 3 m/s — below the self-stable speed —
-and evaluate it against the LQR and a zero-action baseline.
+"""Train PPO (stable-baselines3) on a bikesim task and save the policy so that
+:func:`bikesim.rollout.load_policy` and ``bikesim rollout --policy FILE.zip`` run it.
 
     pip install -e ".[rl]"
-    python scripts/train_ppo.py [--timesteps 400000] [--out docs/rl]
+    python scripts/train_ppo.py --preset bicycle-3mps          # the shipped Bicycle-v0 policy
+    python scripts/train_ppo.py --preset unmanned-tilt         # tilt study: all three torques
+    python scripts/train_ppo.py --preset unmanned-no-tilt      # tilt study: tilt held at zero
 
-Writes the policy (``ppo_balance_3mps.zip`` with its ``vecnormalize.pkl``), the learning
-curve (``learning_curve.png``, ``monitor.csv``) and ``evaluation.json``/``.md`` (success
-over 100 seeded episodes: not terminated within the 10 s episode) to ``--out``.
+Presets (:data:`PRESETS`):
+
+* ``bicycle-3mps`` — ``balance`` at 3 m/s, below the self-stable speed, on ``Bicycle-v0`` in
+  the fast mode at 0.25 ms × 80 (20 ms); writes ``docs/rl/ppo_balance_3mps.*`` and
+  ``evaluation.json``/``.md`` (success over 100 seeded episodes against the LQR and zero
+  action).
+* ``unmanned-tilt`` / ``unmanned-no-tilt`` — the tilt study's task on
+  ``UnmannedBicycle-v0`` at its defaults (exact mode, 5 ms × 4): ``balance`` at 1.5 m/s from
+  an initial lean drawn uniformly in ±0.2 rad (rest of the state exact), with all three
+  torques or with the tilt action ignored (``zero_tilt=True``); writes
+  ``docs/rl/unmanned/ppo_{tilt,no_tilt}_1p5mps.*``.  ``scripts/tilt_study.py`` evaluates them.
+
+Every preset writes the policy (``NAME.zip`` and ``NAME.json``: env, observation
+normalization, action bounds, training run; plus stable-baselines3's own
+``NAME.vecnormalize.pkl``), the learning curve (``NAME.learning_curve.png`` and the
+``NAME.monitor.csv`` it is drawn from: return against environment steps and wall time).
 Actions are normalized to [−1, 1] with gymnasium's ``RescaleAction``; observations and
-rewards with stable-baselines3's ``VecNormalize``.  Control at 50 Hz (the fast mode,
-frame_skip 80 at its 0.25 ms step).
+rewards with ``VecNormalize``.  One environment, one torch thread.
 """
 
 from __future__ import annotations
@@ -18,6 +32,7 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -26,78 +41,119 @@ import numpy as np
 from gymnasium.wrappers import RescaleAction
 
 import bikesim  # noqa: F401  (registers the environments)
+from bikesim.control.evaluation import evaluate_policy
+from bikesim.rollout.trained import load_policy, policy_metadata, save_policy
 
-ENV_ID = "bikesim/Bicycle-v0"
-#: The shipped policy's setting: the fast mode at its 0.25 ms, 80 steps per action (20 ms);
-#: named explicitly, as the environment's defaults have since become the exact mode at 5 ms.
-ENV_KWARGS: dict[str, Any] = {
-    "task": "balance",
-    "target_speed": 3.0,
-    "mode": "fast",
-    "timestep": 0.00025,
-    "frame_skip": 80,
-    "max_episode_steps": 500,
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@dataclass(frozen=True)
+class Preset:
+    env_id: str
+    env_kwargs: dict[str, Any]
+    out: Path
+    name: str
+    timesteps: int
+    title: str
+
+
+#: The unmanned bicycle's tilt-study task (see the module docstring).
+TILT_TASK: dict[str, Any] = {"task": "balance", "target_speed": 1.5, "initial_lean_range": 0.2}
+
+PRESETS = {
+    # The shipped policy's setting: the fast mode at its 0.25 ms, 80 steps per action (20 ms);
+    # named explicitly, as the environment's defaults have since become the exact mode at 5 ms.
+    "bicycle-3mps": Preset(
+        "bikesim/Bicycle-v0",
+        {
+            "task": "balance",
+            "target_speed": 3.0,
+            "mode": "fast",
+            "timestep": 0.00025,
+            "frame_skip": 80,
+            "max_episode_steps": 500,
+        },
+        ROOT / "docs" / "rl",
+        "ppo_balance_3mps",
+        600_000,
+        "PPO, balance at 3 m/s (bikesim/Bicycle-v0, 50 Hz)",
+    ),
+    "unmanned-tilt": Preset(
+        "bikesim/UnmannedBicycle-v0",
+        TILT_TASK,
+        ROOT / "docs" / "rl" / "unmanned",
+        "ppo_tilt_1p5mps",
+        1_500_000,
+        "PPO, unmanned bicycle at 1.5 m/s, pedal + steer + tilt",
+    ),
+    "unmanned-no-tilt": Preset(
+        "bikesim/UnmannedBicycle-v0",
+        {**TILT_TASK, "zero_tilt": True},
+        ROOT / "docs" / "rl" / "unmanned",
+        "ppo_no_tilt_1p5mps",
+        1_500_000,
+        "PPO, unmanned bicycle at 1.5 m/s, tilt held at zero",
+    ),
 }
-OUT = Path(__file__).resolve().parent.parent / "docs" / "rl"
 
 
-def make_env(monitor_file: str | None = None) -> gym.Env:
+def make_training_env(preset: Preset, monitor_file: str) -> gym.Env:
     from stable_baselines3.common.monitor import Monitor
 
-    env = RescaleAction(gym.make(ENV_ID, **ENV_KWARGS), np.float32(-1.0), np.float32(1.0))
-    return Monitor(env, monitor_file)
+    env = gym.make(preset.env_id, **preset.env_kwargs)
+    return Monitor(RescaleAction(env, np.float32(-1.0), np.float32(1.0)), monitor_file)
 
 
-def evaluate(policy: Any, episodes: int = 100, seed0: int = 10_000) -> dict[str, float]:
-    """Success rate and mean episode length over seeded episodes; policy(obs_raw) -> action in N m."""
-    env = gym.make(ENV_ID, **ENV_KWARGS)
-    successes, lengths = 0, []
-    for i in range(episodes):
-        obs, _ = env.reset(seed=seed0 + i)
-        terminated = truncated = False
-        n = 0
-        while not (terminated or truncated):
-            obs, _, terminated, truncated, _ = env.step(policy(obs))
-            n += 1
-        successes += int(not terminated)
-        lengths.append(n)
-    return {
-        "success_rate": successes / episodes,
-        "mean_length": float(np.mean(lengths)),
-        "episodes": episodes,
-    }
+def plot_learning_curve(monitor_csv: Path, out: Path, title: str, episode_steps: int) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data = np.genfromtxt(monitor_csv, delimiter=",", skip_header=2, ndmin=2)
+    rewards, lengths, wall = data[:, 0], data[:, 1], data[:, 2]
+    steps = np.cumsum(lengths)
+    window = max(1, len(rewards) // 50)
+    smooth = np.convolve(rewards, np.ones(window) / window, mode="valid")
+    fig, ax = plt.subplots(figsize=(6.5, 4.0))
+    ax.plot(steps, rewards, ".", ms=2, color="0.7", label="episode return")
+    ax.plot(steps[window - 1 :], smooth, color="tab:blue", label=f"moving mean ({window} episodes)")
+    ax.axhline(episode_steps, color="0.4", ls="--", lw=0.8, label="upright for the whole episode")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("episode return")
+
+    def minutes(s: Any) -> Any:
+        return np.interp(np.asarray(s, dtype=float), steps, wall) / 60.0
+
+    def env_steps(m: Any) -> Any:
+        return np.interp(np.asarray(m, dtype=float) * 60.0, wall, steps)
+
+    top = ax.secondary_xaxis("top", functions=(minutes, env_steps))
+    top.set_xlabel("wall time [min]")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    parser.add_argument("--timesteps", type=int, default=400_000)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--eval-episodes", type=int, default=100)
-    parser.add_argument("--out", type=Path, default=OUT)
-    args = parser.parse_args(argv)
-    try:
-        import matplotlib
+def train(preset: Preset, timesteps: int, seed: int) -> Path:
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        import torch
-        from stable_baselines3 import PPO
-        from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-    except ImportError as exc:
-        print(f"train_ppo: needs the rl extra (pip install -e '.[rl]'): {exc}", file=sys.stderr)
-        return 1
     torch.set_num_threads(1)
-    args.out.mkdir(parents=True, exist_ok=True)
-    monitor = str(args.out / "monitor")
+    preset.out.mkdir(parents=True, exist_ok=True)
+    monitor = str(preset.out / preset.name)  # Monitor appends ".monitor.csv"
     venv = VecNormalize(
-        DummyVecEnv([lambda: make_env(monitor)]), norm_obs=True, norm_reward=True, clip_obs=10.0
+        DummyVecEnv([lambda: make_training_env(preset, monitor)]),
+        norm_obs=True,
+        norm_reward=True,
+        clip_obs=10.0,
     )
     model = PPO(
         "MlpPolicy",
         venv,
-        seed=args.seed,
+        seed=seed,
         n_steps=2048,
         batch_size=256,
         learning_rate=3e-4,
@@ -107,62 +163,96 @@ def main(argv: list[str] | None = None) -> int:
         policy_kwargs={"net_arch": [64, 64]},
         verbose=0,
     )
-    start = time.perf_counter()
-    model.learn(total_timesteps=args.timesteps)
-    train_seconds = time.perf_counter() - start
-    model.save(args.out / "ppo_balance_3mps.zip")
-    venv.save(str(args.out / "vecnormalize.pkl"))
-
-    venv.training = False
-    scale = np.asarray(gym.make(ENV_ID, **ENV_KWARGS).unwrapped.action_space.high)  # type: ignore[attr-defined]
-
-    def ppo_policy(obs: np.ndarray) -> np.ndarray:
-        action, _ = model.predict(venv.normalize_obs(obs[None, :]), deterministic=True)
-        return np.clip(action[0], -1.0, 1.0) * scale
-
-    results: dict[str, Any] = {"ppo": evaluate(ppo_policy, args.eval_episodes)}
-    results["zero"] = evaluate(lambda obs: np.zeros(2), args.eval_episodes)
-    try:
-        from bikesim.control import BicyclePolicy
-
-        lqr = BicyclePolicy(gym.make(ENV_ID, **ENV_KWARGS).unwrapped, "balance")
-        results["lqr"] = evaluate(lqr, args.eval_episodes)
-    except ImportError:
-        results["lqr"] = None
-    results["training"] = {
-        "timesteps": args.timesteps,
-        "wall_seconds": train_seconds,
-        "seed": args.seed,
-        "env": ENV_ID,
-        "env_kwargs": ENV_KWARGS,
-    }
-    (args.out / "evaluation.json").write_text(json.dumps(results, indent=2) + "\n")
-
-    data = np.genfromtxt(args.out / "monitor.monitor.csv", delimiter=",", skip_header=2)
-    rewards, lengths = data[:, 0], data[:, 1]
-    steps = np.cumsum(lengths)
-    window = max(1, len(rewards) // 50)
-    smooth = np.convolve(rewards, np.ones(window) / window, mode="valid")
-    fig, ax = plt.subplots(figsize=(6.5, 4.0))
-    ax.plot(steps, rewards, ".", ms=2, color="0.7", label="episode return")
-    ax.plot(steps[window - 1 :], smooth, color="tab:blue", label=f"moving mean ({window} episodes)")
-    ax.axhline(
-        ENV_KWARGS["max_episode_steps"], color="0.4", ls="--", lw=0.8, label="upright for the whole episode"
+    start, cpu = time.perf_counter(), time.process_time()
+    model.learn(total_timesteps=timesteps)
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    env = gym.make(preset.env_id, **preset.env_kwargs)
+    box = env.action_space
+    assert isinstance(box, gym.spaces.Box)
+    training = {"timesteps": timesteps, "wall_seconds": wall, "cpu_seconds": cpu, "seed": seed,
+                "torch_threads": 1, "hyperparameters": "PPO MlpPolicy [64, 64], n_steps 2048, batch 256, "
+                "lr 3e-4, gamma 0.99, gae_lambda 0.95, ent_coef 0"}  # fmt: skip
+    meta = policy_metadata(preset.env_id, preset.env_kwargs, venv, box.low, box.high, "PPO", training)
+    path = save_policy(preset.out / f"{preset.name}.zip", model, meta)
+    venv.save(str(preset.out / f"{preset.name}.vecnormalize.pkl"))
+    episode_steps = int(preset.env_kwargs.get("max_episode_steps", 500))
+    plot_learning_curve(
+        preset.out / f"{preset.name}.monitor.csv",
+        preset.out / f"{preset.name}.learning_curve.png",
+        preset.title,
+        episode_steps,
     )
-    ax.set_xlabel("environment steps")
-    ax.set_ylabel("episode return")
-    ax.set_title("PPO, balance at 3 m/s (bikesim/Bicycle-v0, 50 Hz)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(args.out / "learning_curve.png", dpi=130)
+    return path
+
+
+def write_metadata_only(preset: Preset) -> Path:
+    """``NAME.json`` from an existing ``NAME.zip`` and ``NAME.vecnormalize.pkl`` (no training);
+    the training run's figures from ``evaluation.json`` where it records them."""
+    import pickle
+
+    vecnormalize = pickle.loads((preset.out / f"{preset.name}.vecnormalize.pkl").read_bytes())
+    evaluation = preset.out / "evaluation.json"
+    training = json.loads(evaluation.read_text()).get("training", {}) if evaluation.is_file() else {}
+    training = {k: training[k] for k in ("timesteps", "wall_seconds", "seed") if k in training}
+    box = gym.make(preset.env_id, **preset.env_kwargs).action_space
+    assert isinstance(box, gym.spaces.Box)
+    meta = policy_metadata(preset.env_id, preset.env_kwargs, vecnormalize, box.low, box.high, "PPO", training)
+    path = preset.out / f"{preset.name}.json"
+    path.write_text(json.dumps(meta, indent=2) + "\n")
+    return path
+
+
+def evaluate_bicycle(preset: Preset, episodes: int) -> None:
+    """The shipped policy's table: PPO, LQR and zero action over ``episodes`` seeded episodes."""
+    from bikesim.control import BicyclePolicy, ZeroPolicy
+
+    policy = load_policy(preset.out / f"{preset.name}.zip")
+    env = policy.make_env()
+    results: dict[str, Any] = {
+        "ppo": evaluate_policy(env, policy, episodes),
+        "lqr": evaluate_policy(env, BicyclePolicy(env, "balance"), episodes),
+        "zero": evaluate_policy(env, ZeroPolicy(2), episodes),
+        "training": {**policy.training, "env": preset.env_id, "env_kwargs": preset.env_kwargs},
+    }
+    (preset.out / "evaluation.json").write_text(json.dumps(results, indent=2) + "\n")
     lines = ["| policy | success (100 seeded episodes) | mean length [steps] |", "|---|---|---|"]
     for name in ("ppo", "lqr", "zero"):
         r = results[name]
-        if r is not None:
-            lines.append(f"| {name} | {100 * r['success_rate']:.0f} % | {r['mean_length']:.0f} |")
-    lines.append(f"\nTraining: {args.timesteps} steps in {train_seconds / 60:.1f} min (seed {args.seed}).")
-    (args.out / "evaluation.md").write_text("\n".join(lines) + "\n")
+        lines.append(f"| {name} | {100 * r['success_rate']:.0f} % | {r['mean_length']:.0f} |")
+    t = policy.training
+    lines.append(
+        f"\nTraining: {t['timesteps']} steps in {t['wall_seconds'] / 60:.1f} min (seed {t['seed']})."
+    )
+    (preset.out / "evaluation.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--preset", choices=sorted(PRESETS), default="bicycle-3mps")
+    parser.add_argument("--timesteps", type=int, default=None, help="default: the preset's")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--eval-episodes", type=int, default=100)
+    parser.add_argument(
+        "--metadata-only", action="store_true", help="write NAME.json for an existing NAME.zip and exit"
+    )
+    args = parser.parse_args(argv)
+    try:
+        import stable_baselines3  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError as exc:
+        print(f"train_ppo: needs the rl extra (pip install -e '.[rl]'): {exc}", file=sys.stderr)
+        return 1
+    preset = PRESETS[args.preset]
+    if args.metadata_only:
+        print(f"wrote {write_metadata_only(preset)}")
+        return 0
+    path = train(preset, args.timesteps or preset.timesteps, args.seed)
+    print(f"wrote {path} and {path.with_suffix('.json')}")
+    if args.preset == "bicycle-3mps":
+        evaluate_bicycle(preset, args.eval_episodes)
     return 0
 
 

@@ -10,6 +10,7 @@ import sys
 
 import pytest
 
+from bikesim.inertia import TriangleInequalityWarning
 from bikesim.parameters import (
     BENCHMARK,
     ParameterError,
@@ -85,8 +86,9 @@ def test_inertia_must_be_positive_definite(changes, fields):
         ({"IByy": 12.5}, "IBxx, IByy, IBzz, IBxz"),
     ],
 )
-def test_inertia_triangle_inequality(changes, fields):
-    with raises_for(fields, "triangle inequality"):
+def test_inertia_triangle_inequality_is_a_warning(changes, fields):
+    # Measured sets break it by measurement error; the reference accepts them (bikesim.inertia).
+    with pytest.warns(TriangleInequalityWarning, match=re.escape(fields) + ".*triangle inequality"):
         replaced(**changes)
 
 

@@ -14,11 +14,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, NoReturn
 
 from bikesim.mechanism import MechanismParameters
-from bikesim.parameters import ParameterError, WhippleParameters
+from bikesim.parameters import PRESETS, ParameterError, WhippleParameters
 from bikesim.sim.modes import MODES
 
 if TYPE_CHECKING:
     from bikesim.cli.output import CommandResult
+    from bikesim.measured import MeasuredParameters
 
 #: The most speeds one ``--speeds`` may expand to.
 MAX_SPEEDS = 100_000
@@ -55,12 +56,18 @@ class NamedParameters:
     params: WhippleParameters
     mechanism: MechanismParameters | None = None
     """The tilt mechanism of an unmanned bicycle (``params`` is then its bicycle)."""
+    measured: MeasuredParameters | None = None
+    """A BicycleParameters file's uncertainties (``params`` its nominal values)."""
 
 
 def params_arg(spec: str) -> NamedParameters:
-    from bikesim.mechanism.parameters import UnmannedParameters, resolve_any_parameters
+    from bikesim.measured import is_benchmark_spec, read_benchmark_file
+    from bikesim.mechanism.parameters import UNMANNED_PRESETS, UnmannedParameters, resolve_any_parameters
 
     try:
+        if spec not in PRESETS and spec not in UNMANNED_PRESETS and is_benchmark_spec(spec):
+            measured = read_benchmark_file(spec)
+            return NamedParameters(spec, measured.nominal, measured=measured)
         params = resolve_any_parameters(spec)
     except ParameterError as exc:
         message = str(exc)
@@ -273,6 +280,13 @@ def add_command(
             else ""
         )
         + ("" if default_params is None else f"; default {default_params}"),
+    )
+    sub.add_argument(
+        "--balance-inertia",
+        action="store_true",
+        help="a measured set whose principal moments break the triangle inequality: use the nearest "
+        "set that obeys it (each principal moment moved by a third of the excess; bikesim.inertia), "
+        "for the reference and the MuJoCo model alike; the changes go to stderr and into --json",
     )
     sub.add_argument("--json", action="store_true", help="print JSON instead of a table")
     sub.set_defaults(handler=handler, accepts_unmanned=unmanned)

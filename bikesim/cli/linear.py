@@ -12,6 +12,7 @@ from bikesim.cli.args import (
     METHOD_LABELS,
     METHODS,
     NamedParameters,
+    UsageError,
     add_command,
     add_mujoco_options,
     mujoco_options,
@@ -26,6 +27,7 @@ from bikesim.cli.output import (
     complex_cells,
     crit_label,
     dumps,
+    finite_or_null,
     json_complex_rows,
     json_float,
     json_matrix,
@@ -69,6 +71,12 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
 
     crit = add_command(commands, "critical-speeds", "The weave and capsize speeds.", _cmd_critical_speeds)
     add_mujoco_options(crit)
+    crit.add_argument(
+        "--uncertainty",
+        action="store_true",
+        help="with a BicycleParameters file (value+/-uncertainty): the speeds' standard uncertainty, "
+        "propagated to first order from the parameters' (independent; bikesim.measured); reference only",
+    )
 
     table = add_command(
         commands,
@@ -182,6 +190,8 @@ def _cmd_eig(args: argparse.Namespace) -> str:
 def _cmd_critical_speeds(args: argparse.Namespace) -> str:
     named: NamedParameters = args.params
     mode, method = mujoco_options(args)
+    if args.uncertainty:
+        return _critical_speed_uncertainty(args, named)
     weave, capsize = _critical_speeds(named.params, args.source, mode, method)
     if args.json:
         payload: Payload = {"source": args.source}
@@ -191,6 +201,53 @@ def _cmd_critical_speeds(args: argparse.Namespace) -> str:
         return dumps(payload)
     rows = [["weave", crit_label(weave)], ["capsize", crit_label(capsize)]]
     header = f"Critical speeds [m/s]: {source_label(args.source, mode, method)}; parameters {named.spec}"
+    return header + "\n\n" + render_table(rows) + "\n"
+
+
+def _critical_speed_uncertainty(args: argparse.Namespace, named: NamedParameters) -> str:
+    from bikesim.measured import MeasuredParameters
+    from bikesim.reference.uncertainty import critical_speed_uncertainty
+
+    if args.source != "reference":
+        raise UsageError(
+            "argument --uncertainty: is propagated through the reference only (--source reference)"
+        )
+    measured = named.measured
+    if measured is None or not measured.uncertainty:
+        raise UsageError(
+            f"argument --uncertainty: --params {named.spec} carries no uncertainties (a BicycleParameters "
+            "<Name>Benchmark.txt with value+/-uncertainty entries does)"
+        )
+    if measured.nominal != named.params:  # --balance-inertia replaced the nominal set
+        measured = MeasuredParameters(named.params, measured.uncertainty, measured.source)
+    result = critical_speed_uncertainty(measured)
+    if args.json:
+        return dumps(
+            {
+                "source": "reference",
+                "method": "first-order propagation, independent parameters",
+                "weave": json_optional(result.weave),
+                "weave_std": json_optional(result.weave_std),
+                "capsize": json_optional(result.capsize),
+                "capsize_std": json_optional(result.capsize_std),
+                "contributions": {
+                    k: {"weave": finite_or_null(w), "capsize": finite_or_null(c)}
+                    for k, (w, c) in result.contributions.items()
+                },
+            }
+        )
+
+    def cell(value: float | None, std: float | None) -> str:
+        return crit_label(value) if value is None or std is None else f"{value:.4f} ± {std:.4f}"
+
+    rows = [
+        ["weave", cell(result.weave, result.weave_std)],
+        ["capsize", cell(result.capsize, result.capsize_std)],
+    ]
+    header = (
+        f"Critical speeds [m/s] with standard uncertainties (first order, {len(result.contributions)} "
+        f"independent parameters): reference; parameters {named.spec}"
+    )
     return header + "\n\n" + render_table(rows) + "\n"
 
 

@@ -84,14 +84,18 @@ unless ``--json``: the JSON's ``"passed"`` is false).
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 
 from bikesim import __version__
 from bikesim.cli import compare, linear, rollout, simulate, turns, vehicle
 from bikesim.cli.args import NamedParameters, Parser, UsageError
-from bikesim.cli.output import CommandResult
+from bikesim.cli.output import CommandResult, dumps
+from bikesim.inertia import TriangleInequalityWarning, balance_inertia
 from bikesim.parameters import ParameterError
 
 __all__ = ["PROG", "build_parser", "main"]
@@ -155,8 +159,50 @@ def _attach_negative_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
+def _warn(message: str) -> None:
+    print(f"{PROG}: warning: {_one_line(message)}", file=sys.stderr)
+
+
+def _balance(args: argparse.Namespace) -> dict[str, list[float]]:
+    """``--balance-inertia``: replace ``args.params`` by the balanced set; the changes made."""
+    named = getattr(args, "params", None)
+    if not getattr(args, "balance_inertia", False) or not isinstance(named, NamedParameters):
+        return {}
+    balanced, changes = balance_inertia(named.params)
+    if changes:
+        args.params = dataclasses.replace(named, params=balanced)
+        _warn(
+            "--balance-inertia: "
+            + ", ".join(f"{k} {old:.6g} -> {new:.6g} kg m²" for k, (old, new) in changes.items())
+        )
+    return {k: [old, new] for k, (old, new) in changes.items()}
+
+
+def _with_adjustments(output: str, adjusted: dict[str, list[float]]) -> str:
+    """A JSON output with ``"adjusted_parameters": {field: [old, new]}`` added (to each object of a list)."""
+    value = json.loads(output)
+    for item in value if isinstance(value, list) else [value]:
+        if isinstance(item, dict):
+            item["adjusted_parameters"] = adjusted
+    return dumps(value)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``bikesim`` command line with ``argv`` (default ``sys.argv[1:]``); the exit status."""
+    shown: set[str] = set()
+
+    def show(message: Warning | str, category: type[Warning], *_: object, **__: object) -> None:
+        if str(message) not in shown:
+            shown.add(str(message))
+            _warn(str(message))
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", TriangleInequalityWarning)
+        warnings.showwarning = show
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(_attach_negative_values(sys.argv[1:] if argv is None else argv))
@@ -164,6 +210,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc), 2)
     except SystemExit as exc:  # --help and --version
         return exc.code if isinstance(exc.code, int) else 0
+    adjusted = _balance(args)
     named = getattr(args, "params", None)
     if isinstance(named, NamedParameters) and named.mechanism is not None and not args.accepts_unmanned:
         return _fail(
@@ -183,6 +230,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(f"{type(exc).__name__}: {exc}", 1)
     if isinstance(result, str):
         result = CommandResult(result)
+    if adjusted and getattr(args, "json", False):
+        result = dataclasses.replace(result, output=_with_adjustments(result.output, adjusted))
     try:
         sys.stdout.write(result.output)
         sys.stdout.flush()

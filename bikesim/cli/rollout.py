@@ -11,6 +11,8 @@ from bikesim.cli.output import dumps
 from bikesim.envs.defaults import BICYCLE
 from bikesim.envs.tasks import TASKS
 
+#: ``--params`` when not given.
+DEFAULT_PARAMS = "benchmark"
 #: The most control steps (episodes x steps) one ``bikesim rollout`` may record.
 MAX_ROLLOUT_STEPS = 10_000_000
 
@@ -24,7 +26,7 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
         "sidecar (the format: python -m pydoc bikesim.rollout); open-loop policies run batched on "
         "mujoco.rollout.",
         _cmd_rollout,
-        default_params="benchmark",
+        default_params=DEFAULT_PARAMS,
         unmanned=True,
     )
     rollout.add_argument(
@@ -39,8 +41,10 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
         default="zero",
         metavar="POLICY",
         help="zero, random (the action space sampled, seeded per episode), lqr (bikesim.control."
-        "BicyclePolicy) or an .npz file whose 'actions' array, shape (T, 2) in N m, is applied "
-        "open-loop to every episode; default zero",
+        "BicyclePolicy), an .npz file whose 'actions' array, shape (T, 2) in N m, is applied "
+        "open-loop to every episode, or a trained policy NAME.zip with its NAME.json (bikesim."
+        "rollout.trained; needs bikesim[rl]), run in the env it was trained in unless --env, --mode, "
+        "--task, --target-speed or a --params other than the default say otherwise; default zero",
     )
     rollout.add_argument(
         "--episodes", type=int_arg(1), default=1, metavar="N", help="number of episodes; default 1"
@@ -93,7 +97,9 @@ def _cmd_rollout(args: argparse.Namespace) -> str:
         )
     env_id = args.env or ("bikesim/Bicycle-v0" if named.mechanism is None else "bikesim/UnmannedBicycle-v0")
     env_kwargs: dict[str, Any] = {"params": named.spec}
-    if named.mechanism is not None:
+    if args.policy.endswith(".zip"):
+        env_id, env_kwargs = _trained_env(args)
+    elif named.mechanism is not None:
         if env_id == "bikesim/Bicycle-v0":
             raise UsageError(
                 f"argument --env: {env_id} has no tilt mechanism; --params {named.spec} is an unmanned "
@@ -137,3 +143,23 @@ def _cmd_rollout(args: argparse.Namespace) -> str:
         "wrote " + ", ".join(files),
     ]
     return "\n".join(lines) + "\n"
+
+
+def _trained_env(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
+    """The env a trained policy was trained in (its JSON), with the options given on the command line."""
+    from bikesim.rollout import RolloutInputError
+    from bikesim.rollout.trained import trained_env
+
+    try:
+        trained_id, env_kwargs = trained_env(args.policy)
+    except RolloutInputError as exc:
+        raise UsageError(f"argument --policy: {exc.detail}") from None
+    env_id = args.env or trained_id
+    named: NamedParameters = args.params
+    if named.spec != DEFAULT_PARAMS:
+        env_kwargs.update(
+            {"params": named.spec}
+            if named.mechanism is None
+            else {"params": named.params, "mechanism": named.mechanism}
+        )
+    return env_id, env_kwargs

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from bikesim.cli.args import NamedParameters, add_command, leans_arg, speed_arg, steer_arg
-from bikesim.cli.output import dumps, json_value, render_table
+from bikesim.cli.output import CommandResult, dumps, json_value, render_table
 
 #: Columns of ``bikesim equilibria``: (key of SteadyTurn.as_dict(), heading, decimals).
 TURN_COLUMNS = (
@@ -28,8 +28,8 @@ def _fixed(x: object, decimals: int) -> str:
     return f"{x:.{decimals}f}" if isinstance(x, float) else "-"
 
 
-def _cmd_equilibria(args: argparse.Namespace) -> str:
-    from bikesim.reference.steady_turn import SteadyTurnSolver
+def _cmd_equilibria(args: argparse.Namespace) -> CommandResult:
+    from bikesim.reference.steady_turn import NoSteadyTurn, SteadyTurnSolver
 
     named: NamedParameters = args.params
     solver = SteadyTurnSolver(named.params)
@@ -41,20 +41,28 @@ def _cmd_equilibria(args: argparse.Namespace) -> str:
         given = {"steer": math.radians(args.steer)}
         condition = f"steer {args.steer!r} deg"
     turns: list[dict[str, object]] = []
+    missing: list[str] = []
     for lean_deg in leans:
         try:
             with np.errstate(all="ignore"):  # a failed search may divide by zero on its way
                 turn = solver.solve(lean=math.radians(lean_deg), **given)
-        except Exception as exc:
-            reason = " ".join(str(exc).split()) or type(exc).__name__
-            raise RuntimeError(
-                f"no steady turn found at lean {lean_deg!r} deg with {condition}: {reason}"
-            ) from None
-        turns.append({key: json_value(value) for key, value in turn.as_dict().items()})
+        except NoSteadyTurn as exc:
+            turns.append({"lean_deg": lean_deg, "equilibrium": False, "reason": exc.reason})
+            missing.append(f"lean {lean_deg!r} deg: {exc.reason}")
+            continue
+        row = {key: json_value(value) for key, value in turn.as_dict().items()}
+        turns.append({**row, "equilibrium": True})
+    error = None
+    if missing:
+        error = f"no steady turn with {condition} at " + "; ".join(missing)
     if args.json:
-        return dumps(turns)
+        return CommandResult(dumps(turns), 1 if missing else 0, error)
     rows = [[heading for _, heading, _ in TURN_COLUMNS] + ["stable"]]
     for turn_row in turns:
+        if not turn_row["equilibrium"]:
+            blank = ["-"] * (len(TURN_COLUMNS) - 1)
+            rows.append([_fixed(float(turn_row["lean_deg"]), 6), *blank, "none"])  # type: ignore[arg-type]
+            continue
         cells = [_fixed(turn_row[key], decimals) for key, _, decimals in TURN_COLUMNS]
         rows.append([*cells, "yes" if turn_row["stable"] else "no"])
     header = (
@@ -63,7 +71,10 @@ def _cmd_equilibria(args: argparse.Namespace) -> str:
         "R = radius of the path of the rear contact, the front contact, the centre of mass\n"
         "stable: all roots of the linearization about the turn but the neutral one in the left half-plane"
     )
-    return header + "\n\n" + render_table(rows, right=[True] * len(rows[0])) + "\n"
+    table = header + "\n\n" + render_table(rows, right=[True] * len(rows[0])) + "\n"
+    if missing:
+        table += "\nno equilibrium (none): " + "\n                        ".join(missing) + "\n"
+    return CommandResult(table, 1 if missing else 0, error)
 
 
 def add_parsers(commands: argparse._SubParsersAction) -> None:

@@ -1,7 +1,8 @@
 """Seeded episodes of a policy on a bikesim environment, summarized (the controller evaluations).
 
 :func:`run_episode` runs one episode and returns an :class:`EpisodeResult`;
-``scripts/evaluate_controllers.py`` runs 100 seeded episodes per setting with it.
+``scripts/evaluate_controllers.py`` runs 100 seeded episodes per setting with it;
+:func:`evaluate_policy` gives the success rate of a run of seeded episodes.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 
 from bikesim.control.bicycle import OBS_HEADING_ERROR, OBS_SPEED_ERROR
 
-__all__ = ["EpisodeResult", "run_episode"]
+__all__ = ["EpisodeResult", "evaluate_policy", "run_episode"]
 
 
 @dataclass(frozen=True)
@@ -83,3 +84,17 @@ def run_episode(env: Any, policy: Callable[[Any], Any], seed: int) -> EpisodeRes
         max_abs_speed_error=float(np.max(speed_errors)) if speed_errors else math.nan,
         max_abs_steer_torque=max_torque,
     )
+
+
+def evaluate_policy(
+    env: Any, policy: Callable[[Any], Any], episodes: int = 100, seed0: int = 10_000
+) -> dict[str, Any]:
+    """Success rate (the episode reached its time limit without terminating) and mean length
+    [control steps] of ``episodes`` episodes seeded ``seed0``, ``seed0 + 1``, …"""
+    results = [run_episode(env, policy, seed0 + i) for i in range(episodes)]
+    return {
+        "success_rate": sum(not r.terminated for r in results) / episodes,
+        "mean_length": float(np.mean([r.steps for r in results])),
+        "episodes": episodes,
+        "diverged": sum(r.diverged for r in results),
+    }

@@ -27,6 +27,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from bikesim.control.bicycle import HeadingController, LQRController, SpeedController
+from bikesim.control.discrete import discrete_lqr_gain, zero_order_hold
 from bikesim.envs.observations import UNMANNED_OBSERVATION, observation_index
 from bikesim.mechanism import MechanismParameters, Pose, platform_state, workspace_travel
 from bikesim.model import names
@@ -100,6 +101,15 @@ class UnmannedRideController:
         )
 
 
+def bind_unmanned_env(env: Any, names: Sequence[str]) -> tuple[Any, list[int], FloatArray, FloatArray]:
+    """(the unwrapped env, the observation indices of ``names``, action low, action high) of an
+    ``UnmannedBicycle-v0`` (wrapped or not), read through the task specification."""
+    base = getattr(env, "unwrapped", env)
+    index = [observation_index(name, UNMANNED_OBSERVATION) for name in names]
+    low = np.asarray(base.action_space.low, dtype=float)
+    return base, index, low, np.asarray(base.action_space.high, dtype=float)
+
+
 #: Default state weights of :class:`StandstillTiltController` on (φ, u, B, φ̇, u̇, Ḃ), Bryson's
 #: rule on the positions (10 mrad of lean, 5 cm of shift, 0.7 rad of platform rotation), rates
 #: unweighted; units 1/rad², 1/m², 1/rad².
@@ -151,24 +161,16 @@ class StandstillTiltController:
     def __init__(
         self, env: Any, q: Sequence[float] | ArrayLike = STANDSTILL_Q, r: float = STANDSTILL_R
     ) -> None:
-        base = getattr(env, "unwrapped", env)
-        self.index = [observation_index(name, UNMANNED_OBSERVATION) for name in self.STATE]
-        self.low = np.asarray(base.action_space.low, dtype=float)
-        self.high = np.asarray(base.action_space.high, dtype=float)
+        base, self.index, self.low, self.high = bind_unmanned_env(env, self.STATE)
         tilt = base.tilt
         self.model = standstill_tilt_model(base.params, base.mechanism)
         A, b = self.model.system(tilt.kp, tilt.kd, tilt.kp_rotation, tilt.kd_rotation)
         Q = np.asarray(q, dtype=float)
         Q = np.diag(Q) if Q.ndim == 1 else Q
         weight = float(r)
-        # Zero-order hold over one control period: exp([[A, b], [0, 0]] dt).
-        augmented = np.zeros((7, 7))
-        augmented[:6, :6], augmented[:6, 6] = A, b
-        transition = scipy.linalg.expm(augmented * float(base.dt))
-        Ad, bd = transition[:6, :6], transition[:6, 6:]
-        P = scipy.linalg.solve_discrete_are(Ad, bd, Q, np.array([[weight]]))
+        Ad, bd = zero_order_hold(A, b, float(base.dt))
         self.Q, self.r = Q, weight
-        self.gain = np.linalg.solve(weight + bd.T @ P @ bd, bd.T @ P @ Ad).ravel()
+        self.gain = discrete_lqr_gain(Ad, bd, Q, [[weight]]).ravel()
         self.closed_loop = Ad - bd @ self.gain[None, :]
 
     def reset(self) -> None:

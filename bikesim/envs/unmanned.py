@@ -68,6 +68,7 @@ class UnmannedBicycleEnv(BicycleEnv):
     |------------------------|-----------|----------------------------------------------------------|
     | ``mechanism``          | prototype | :class:`MechanismParameters`                             |
     | ``lock_steer``         | False     | hold the steer at zero; the steer action is ignored     |
+    | ``zero_tilt``          | False     | the tilt action is ignored: tilt torque zero (ablation)  |
     | ``initial_lean_range`` | None      | [rad]; start from a uniform lean in ± this (see below)   |
 
     ``lock_steer=True`` stiffens the steer joint into a lock (:func:`bikesim.sim.unmanned.lock_steer`:
@@ -76,6 +77,11 @@ class UnmannedBicycleEnv(BicycleEnv):
     implicitly; ≈ 45 Hz on the front assembly's 0.25 kg m² about the steer axis), with the
     steer torque set to zero (the ignored steer action still counts in the ``effort`` reward
     term); in the standstill runs the steer stays within 2e-4 rad of zero.
+
+    ``zero_tilt=True`` keeps the action space (3,) but applies no tilt torque (the platform
+    held level by the realization's centring, as under a zero command); the ignored action
+    still counts in the ``effort`` term.  It poses the ablation of the tilt study
+    (``scripts/tilt_study.py``): the same env and task, without the third input.
 
     With ``initial_lean_range=a`` the episode starts at exactly ``initial_speed`` (default the
     target speed), steer zero, zero rates and a lean drawn uniformly from [−a, a] (the other
@@ -89,7 +95,7 @@ class UnmannedBicycleEnv(BicycleEnv):
 
     * v0: initial version; ``lock_steer`` and ``initial_lean_range`` added; after 0.1.0 the
       tilt torque realized in native code and the defaults exact mode, 5 ms, 20 ms per env step
-      (were: fast mode, 0.25 ms × 40).
+      (were: fast mode, 0.25 ms × 40); ``zero_tilt`` added.
     """
 
     #: Centring of the platform rotation under the tilt torque [N m/rad], [N m s/rad]: a zero
@@ -106,11 +112,13 @@ class UnmannedBicycleEnv(BicycleEnv):
         mechanism: MechanismParameters | None = None,
         lock_steer: bool = False,
         initial_lean_range: float | None = None,
+        zero_tilt: bool = False,
         **kwargs: Any,
     ) -> None:
         self.mechanism = mechanism if mechanism is not None else MechanismParameters()
-        if not isinstance(lock_steer, bool):
-            raise ValueError(f"lock_steer: must be True or False, got {lock_steer!r}")
+        for name, flag in (("lock_steer", lock_steer), ("zero_tilt", zero_tilt)):
+            if not isinstance(flag, bool):
+                raise ValueError(f"{name}: must be True or False, got {flag!r}")
         super().__init__(params=params, **kwargs)
         if initial_lean_range is not None and not (
             isinstance(initial_lean_range, int | float)
@@ -122,15 +130,19 @@ class UnmannedBicycleEnv(BicycleEnv):
                 f"got {initial_lean_range!r}"
             )
         self._init_kwargs.update(
-            mechanism=self.mechanism, lock_steer=lock_steer, initial_lean_range=initial_lean_range
+            mechanism=self.mechanism,
+            lock_steer=lock_steer,
+            initial_lean_range=initial_lean_range,
+            zero_tilt=zero_tilt,
         )
-        self.lock_steer = lock_steer
+        self.lock_steer, self.zero_tilt = lock_steer, zero_tilt
         self.initial_lean_range = None if initial_lean_range is None else float(initial_lean_range)
         assert isinstance(self.sim, UnmannedSimulation)  # made by _make_simulation
         self.joints: MechanismJoints = self.sim.joints
         self.design_params = frozen_parameters(self.params, self.mechanism)
         m = self.sim.model
         self._steer = m.actuator(names.STEER_MOTOR).id
+        self._tilt = m.actuator(TILT_ACTUATOR).id
         if lock_steer:
             lock_steer_joint(self.sim)
 
@@ -162,6 +174,8 @@ class UnmannedBicycleEnv(BicycleEnv):
         ctrl = super().control_vector(action)
         if self.lock_steer:
             ctrl[..., self._steer] = 0.0
+        if self.zero_tilt:
+            ctrl[..., self._tilt] = 0.0
         return ctrl
 
     def _extra_observation(self) -> list[float]:

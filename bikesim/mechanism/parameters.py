@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from bikesim.measured import is_benchmark_spec, read_benchmark_file
 from bikesim.parameters import (
     CRESCENDO,
     PRESETS,
@@ -182,15 +183,21 @@ def save_unmanned_parameters(params: UnmannedParameters, path: str | Path) -> No
 
 def resolve_any_parameters(spec: str | Path) -> WhippleParameters | UnmannedParameters:
     """A preset name (``benchmark``, ``crescendo``, ``unmanned``) or a ``.toml``/``.json``
-    file: a plain bicycle (the 26 symbols) or, with a ``mechanism`` table, an unmanned one."""
+    file: a plain bicycle (the 26 symbols) or, with a ``mechanism`` table, an unmanned one; or
+    a BicycleParameters benchmark file or bicycle folder (:mod:`bikesim.measured`)."""
     if isinstance(spec, str) and spec in PRESETS:
         return PRESETS[spec]
     if isinstance(spec, str) and spec in UNMANNED_PRESETS:
         return UNMANNED_PRESETS[spec]
     path = Path(spec)
+    if is_benchmark_spec(path):
+        return read_benchmark_file(path).nominal
     if path.suffix.lower() not in (".toml", ".json"):
         names = ", ".join([*PRESETS, *UNMANNED_PRESETS])
-        raise ParameterError(f"params: {str(spec)!r} is neither a preset ({names}) nor a .toml/.json file")
+        raise ParameterError(
+            f"params: {str(spec)!r} is neither a preset ({names}) nor a .toml/.json file, a "
+            "BicycleParameters <Name>Benchmark.txt or a bicycle folder"
+        )
     values = read_parameter_file(path)
     if "mechanism" in values or "bicycle" in values:
         return UnmannedParameters.from_dict(values, source=path.name)

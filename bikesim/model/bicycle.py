@@ -29,6 +29,7 @@ from bikesim.conventions import (
     point_to_mujoco,
     steer_axis_mujoco,
 )
+from bikesim.inertia import require_triangle_inequality
 from bikesim.model import names
 from bikesim.model.common import (
     ModelOptions,
@@ -56,8 +57,10 @@ __all__ = [
 
 
 def build_bicycle_spec(p: WhippleParameters, options: ModelOptions | None = None) -> mujoco.MjSpec:
-    """The bicycle alone (no floor): bodies, joints, inertials, tyres, motors."""
+    """The bicycle alone (no floor): bodies, joints, inertials, tyres, motors.  A set whose
+    principal moments break the triangle inequality is refused (:mod:`bikesim.inertia`)."""
     o = options or ModelOptions()
+    require_triangle_inequality(p, option="--balance-inertia")
     if o.tyre_half_width >= 0.5 * min(p.rR, p.rF):
         raise ParameterError("tyre_half_width: must be < half the smaller wheel radius")
     spec = new_rolling_spec(

@@ -1,6 +1,11 @@
 """Steady turns of the nonlinear reference model: the seed's equilibrium search (§4.1)
 and radii of curvature (eqs. 32–38).
 
+Only physical roots are returned (:mod:`bikesim.reference.turn_domain`: |steer| < 90°,
+wheels on their lower halves, positive normal forces, the frame off the ground); otherwise
+:class:`NoSteadyTurn` says why.  Lean 0 with the steer and the torque 0 (or unknown) at a
+given speed is upright straight running (radii infinite).
+
 A steady turn is a relative equilibrium: lean φ, steer δ, pitch θ and the contact
 angles constant, φ̇ = δ̇ = 0, the rear wheel spinning at a constant rate, the whole
 bicycle yawing at a constant rate ψ̇ about a vertical axis.  Four quantities describe it
@@ -46,12 +51,23 @@ from bikesim.reference.nonlinear import (
     Torques,
     WhippleModel,
 )
+from bikesim.reference.turn_domain import domain_violation
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
 #: The four quantities of a steady turn; fix two of them.
 QUANTITIES = ("lean", "steer", "speed", "steer_torque")
+
+
+class NoSteadyTurn(RuntimeError):
+    """No physical steady turn for the given quantities; ``reason`` says why (no root found,
+    or only roots outside the physical domain of :mod:`bikesim.reference.turn_domain`)."""
+
+    def __init__(self, fixed: dict[str, float], reason: str) -> None:
+        given = ", ".join(f"{k} = {v:.6g}" for k, v in fixed.items())
+        super().__init__(f"no steady turn with {given}: {reason}")
+        self.fixed, self.reason = dict(fixed), reason
 
 
 @dataclass(frozen=True)
@@ -177,10 +193,16 @@ class SteadyTurnSolver:
             raise ValueError(
                 f"steady turn: give exactly two of {', '.join(QUANTITIES)} (got {', '.join(fixed) or 'none'})"
             )
+        straight = self._straight_running(fixed)
+        if straight is not None:
+            return straight
         guess = self._linear_guess(dict(fixed))
         guess.update(guesses)
         start = time.perf_counter()
         x, ok = self._root(fixed, unknown, np.array([guess[k] for k in unknown]))
+        kinematic = self._kinematic_guess(fixed)
+        if not ok and kinematic is not None and set(unknown) == {"steer", "steer_torque"}:
+            x, ok = self._root(fixed, unknown, np.array([kinematic[k] for k in unknown]))
         if not ok:
             # Continuation: grow the given angles from a tenth, each solve starting from
             # the last (the linear guess is poor at large lean and low speed).
@@ -194,10 +216,44 @@ class SteadyTurnSolver:
                     break
         elapsed = time.perf_counter() - start
         values = dict(fixed, **dict(zip(unknown, x, strict=True)))
+        if not ok:
+            raise NoSteadyTurn(fixed, "the root search did not converge")
+        q, qd = self.state(values["lean"], values["steer"], values["speed"])
+        reason = domain_violation(self.model, q, qd, values["steer_torque"])
+        if reason is not None:
+            raise NoSteadyTurn(fixed, f"the only root found is not physical: {reason}")
         turn = self._describe(values, elapsed)
-        if not ok or turn.residual > 1e-9:
-            raise RuntimeError(f"steady turn not found for {fixed} (residual {turn.residual:.2e})")
+        if turn.residual > 1e-9:
+            raise NoSteadyTurn(fixed, f"residual {turn.residual:.2e} rad/s² at the root")
         return turn
+
+    def _straight_running(self, fixed: dict[str, float]) -> SteadyTurn | None:
+        """Lean 0 with the steer (or the torque) 0 or unknown: upright straight running, which is an
+        equilibrium at every speed — returned when the speed is given, refused when it is not."""
+        if (
+            fixed.get("lean") != 0.0
+            or fixed.get("steer", 0.0) != 0.0
+            or fixed.get("steer_torque", 0.0) != 0.0
+        ):
+            return None
+        if "speed" not in fixed:
+            raise NoSteadyTurn(
+                fixed, "upright straight running is an equilibrium at every speed: give the speed"
+            )
+        speed = fixed["speed"]
+        q, qd = self.state(0.0, 0.0, speed)
+        eig = self._eigenvalues({"lean": 0.0, "steer": 0.0, "speed": speed, "steer_torque": 0.0})
+        others = np.delete(eig, int(np.argmin(np.abs(eig))))
+        qdd = self.model.accelerations(q, qd)
+        return SteadyTurn(
+            lean=0.0, steer=0.0, speed=speed, steer_torque=0.0, pitch=float(q[THETA]), yaw_rate=0.0,
+            rear_wheel_rate=float(qd[THETA_R]), front_wheel_rate=float(qd[THETA_F]),
+            contact_angle_rear=float(q[ALPHA_R]), contact_angle_front=float(q[ALPHA_F]),
+            radius_rear=math.inf, radius_front=math.inf, radius_com=math.inf,
+            radii_geometric=(math.inf, math.inf, math.inf), ground_steer=0.0, centre_spread=0.0,
+            eigenvalues=eig, stable=bool(np.max(others.real) < 0.0),
+            residual=float(np.max(np.abs(qdd[[PHI, DELTA, THETA_R]]))),
+        )  # fmt: skip
 
     def _root(self, fixed: dict[str, float], unknown: list[str], x0: FloatArray) -> tuple[FloatArray, bool]:
         def residual(x: FloatArray) -> FloatArray:
@@ -211,6 +267,17 @@ class SteadyTurnSolver:
             return x0, False
         ok = bool(np.all(np.isfinite(sol.x))) and float(np.max(np.abs(residual(sol.x)))) < 1e-9
         return sol.x, ok
+
+    def _kinematic_guess(self, fixed: dict[str, float]) -> dict[str, float] | None:
+        """Lean and speed given: the steer of a point-mass turn, R = v² / (g tan φ) and
+        δ = atan(w / R) / cos λ (kept below 85°), no torque — a start where the linear
+        model's is poor (large lean, low speed)."""
+        lean, speed = fixed.get("lean"), fixed.get("speed")
+        if lean is None or speed is None or lean == 0.0 or speed <= 0.0:
+            return None
+        radius = speed**2 / (self.p.g * math.tan(abs(lean)))
+        steer = min(math.atan(self.p.w / radius) / math.cos(self.p.lam), math.radians(85.0))
+        return {"steer": math.copysign(steer, lean), "steer_torque": 0.0}
 
     def _linear_guess(self, fixed: dict[str, float]) -> dict[str, float]:
         """Starting values from the linear model: roll row (g K0 + v² K2)[0]·[φ, δ] = 0,

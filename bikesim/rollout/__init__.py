@@ -67,6 +67,10 @@ a path to an ``.npz`` file
     Open-loop actions: the file's ``actions`` array, shape (T_file, nu) with
     T_file ≥ T, finite, in N m; row k is applied at step k of every episode
     (rows past T are ignored).
+a path to a trained policy's ``.zip``
+    :func:`load_policy` (:mod:`bikesim.rollout.trained`, the ``rl`` extra): the model and the
+    observation normalization of its ``.json``, closed-loop on the raw observations; its
+    sizes must match the env's (the CLI runs it in the env it was trained in).
 
 Batched path
 ------------
@@ -97,6 +101,7 @@ from bikesim.rollout.files import write_rollouts
 from bikesim.rollout.policies import POLICIES, load_action_file
 from bikesim.rollout.recorder import ARRAY_UNITS, INFO_UNITS
 from bikesim.rollout.run import DEFAULT_ENV, FORMAT, RolloutResult, run_rollouts
+from bikesim.rollout.trained import TrainedPolicy, load_policy
 
 __all__ = [
     "ARRAY_UNITS",
@@ -107,7 +112,9 @@ __all__ = [
     "RolloutError",
     "RolloutInputError",
     "RolloutResult",
+    "TrainedPolicy",
     "load_action_file",
+    "load_policy",
     "run_rollouts",
     "write_rollouts",
 ]

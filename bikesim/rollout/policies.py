@@ -1,4 +1,5 @@
-"""The policies of a rollout: ``zero``, ``random``, ``lqr`` and open-loop action files."""
+"""The policies of a rollout: ``zero``, ``random``, ``lqr``, open-loop action files and trained
+policies (``.zip``, :mod:`bikesim.rollout.trained`)."""
 
 from __future__ import annotations
 
@@ -20,7 +21,8 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 
-#: The built-in policies (anything else must be the path of an ``.npz`` action file).
+#: The built-in policies (anything else must be the path of an ``.npz`` action file or of a
+#: trained policy's ``.zip``).
 POLICIES = ("zero", "random", "lqr")
 
 
@@ -63,12 +65,14 @@ class RolloutPolicy:
 
     def describe(self) -> dict[str, Any]:
         out: dict[str, Any] = {"name": self.name, "open_loop": self.open_loop}
-        if self.file is not None:
+        if self.name == "file":
             out.update(
                 file=self.file, sha256=self.sha256, rows=len(self.actions) if self.actions is not None else 0
             )
         if self.name == "lqr":
             out["class"] = "bikesim.control.BicyclePolicy"
+        if self.name == "trained":
+            out.update(file=self.file, sha256=self.sha256, **getattr(self.closed_loop, "describe", dict)())
         return out
 
 
@@ -103,7 +107,7 @@ def load_action_file(path: str | Path, steps: int, nu: int) -> FloatArray:
     return actions
 
 
-def resolve_policy(spec: str, steps: int, nu: int) -> RolloutPolicy:
+def resolve_policy(spec: str, steps: int, nu: int, obs_dim: int | None = None) -> RolloutPolicy:
     if spec in ("zero", "random"):
         return RolloutPolicy(spec, open_loop=True, nu=nu)
     if spec == "lqr":
@@ -111,11 +115,33 @@ def resolve_policy(spec: str, steps: int, nu: int) -> RolloutPolicy:
     path = Path(spec)
     if not path.is_file():
         raise RolloutInputError(
-            f"must be {', '.join(POLICIES)} or an existing .npz action file, got {spec!r}", "policy"
+            f"must be {', '.join(POLICIES)}, an existing .npz action file or a trained policy's .zip, "
+            f"got {spec!r}",
+            "policy",
         )
+    if path.suffix == ".zip":
+        return trained_policy(path, nu, obs_dim)
     actions = load_action_file(path, steps, nu)
     digest = hashlib.sha256(path.read_bytes()).hexdigest()
     return RolloutPolicy("file", open_loop=True, nu=nu, actions=actions, file=str(path), sha256=digest)
+
+
+def trained_policy(path: Path, nu: int, obs_dim: int | None) -> RolloutPolicy:
+    """A trained policy (:func:`bikesim.rollout.trained.load_policy`), checked against the env's
+    action and observation sizes."""
+    from bikesim.rollout.trained import load_policy
+
+    policy = load_policy(path)
+    sizes = {"actions": (len(policy.action_low), nu), "observations": (len(policy.obs_mean), obs_dim)}
+    for what, (own, env) in sizes.items():
+        if env is not None and own != env:
+            raise RolloutInputError(
+                f"{str(path)!r} was trained on {own} {what}, this env has {env} (trained in "
+                f"{policy.env_id} with {policy.env_kwargs})",
+                "policy",
+            )
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    return RolloutPolicy("trained", open_loop=False, nu=nu, file=str(path), sha256=digest, closed_loop=policy)
 
 
 def lqr_policy(u: BicycleEnv) -> Callable[[FloatArray], Any]:

@@ -116,7 +116,7 @@ def run_rollouts(
         u = bicycle_env(env)
         obs_dim = int(env.observation_space.shape[0])  # type: ignore[index]
         nu = int(env.action_space.shape[0])  # type: ignore[index]
-        pol = resolve_policy(policy, steps, nu)
+        pol = resolve_policy(policy, steps, nu, obs_dim)
         if pol.name == "lqr":
             pol.closed_loop = lqr_policy(u)
         writer: VideoWriter | None = None

@@ -347,7 +347,7 @@ def test_equilibria_json_at_speed(capsys: pytest.CaptureFixture[str]) -> None:
     assert isinstance(data, list) and len(data) == 2
     solver = SteadyTurnSolver(BENCHMARK)
     for lean_deg, turn in zip((5.0, 10.0), data, strict=True):
-        assert list(turn) == TURN_KEYS
+        assert list(turn) == [*TURN_KEYS, "equilibrium"] and turn.pop("equilibrium") is True
         assert type(turn["stable"]) is bool
         assert_plain_floats([turn[key] for key in TURN_KEYS[:-1]])
         assert turn["lean_deg"] == pytest.approx(lean_deg, abs=1e-12)
@@ -359,7 +359,7 @@ def test_equilibria_json_at_speed(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_equilibria_json_at_steer(capsys: pytest.CaptureFixture[str]) -> None:
     data = run_json(capsys, ["equilibria", "--params", "benchmark", "--lean", "5,10", "--steer", "3"])
-    assert [list(turn) for turn in data] == [TURN_KEYS, TURN_KEYS]
+    assert [list(turn) for turn in data] == [[*TURN_KEYS, "equilibrium"]] * 2
     for lean_deg, turn in zip((5.0, 10.0), data, strict=True):
         assert turn["steer_deg"] == pytest.approx(3.0, abs=1e-12)
         assert turn["lean_deg"] == pytest.approx(lean_deg, abs=1e-12)
@@ -394,14 +394,18 @@ def test_equilibria_text(capsys: pytest.CaptureFixture[str]) -> None:
     assert rows[3][6] == f"{turn.radius_rear:.6f}"
 
 
-def test_equilibria_no_turn_exits_1_naming_the_lean(capsys: pytest.CaptureFixture[str]) -> None:
+def test_equilibria_no_turn_is_a_row_with_its_reason_and_exit_1(capsys: pytest.CaptureFixture[str]) -> None:
     status = main(["equilibria", "--params", "benchmark", "--lean", "5,60", "--speed", "5", "--json"])
     out, err = capsys.readouterr()
     assert status == 1
-    assert out == ""
+    found, missing = json.loads(out)
+    assert found["equilibrium"] is True and found["lean_deg"] == pytest.approx(5.0)
+    assert missing == {"lean_deg": 60.0, "equilibrium": False, "reason": "the root search did not converge"}
     lines = err.splitlines()
     assert len(lines) == 1, err
-    assert lines[0].startswith("bikesim: error: no steady turn found at lean 60.0 deg with speed 5.0 m/s")
+    assert lines[0].startswith("bikesim: error: no steady turn with speed 5.0 m/s at lean 60.0 deg: the root")
+    assert main(["equilibria", "--params", "benchmark", "--lean", "0,5", "--speed", "5"]) == 0
+    assert "0.000000     0.000000" in capsys.readouterr().out  # lean 0: upright straight running
 
 
 # -- simulate ---------------------------------------------------------------------------------

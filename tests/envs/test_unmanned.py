@@ -134,6 +134,22 @@ def test_locked_steer_ignores_the_steer_action() -> None:
     assert abs(obs_locked[1]) < 1e-6
 
 
+def test_zero_tilt_ignores_the_tilt_action() -> None:
+    tilt = np.array([0.0, 0.0, 20.0], dtype=np.float32)
+    free = UnmannedBicycleEnv(target_speed=0.0, reset_noise_scale=0.0, lock_steer=True)
+    held = UnmannedBicycleEnv(target_speed=0.0, reset_noise_scale=0.0, lock_steer=True, zero_tilt=True)
+    free.reset(seed=0)
+    held.reset(seed=0)
+    for _ in range(10):
+        obs_free, *_ = free.step(tilt)
+        obs_held, _, _, _, info = held.step(tilt)
+    assert abs(obs_free[10]) > 0.1  # the platform turned
+    assert abs(obs_held[10]) < 1e-6
+    assert info["reward_effort"] < 0  # the ignored action still costs, as with lock_steer
+    assert held.action_space.shape == (3,)
+    assert pickle.loads(pickle.dumps(held)).zero_tilt
+
+
 def test_standstill_options_survive_pickling() -> None:
     env = UnmannedBicycleEnv(**STANDSTILL)
     env.reset(seed=1)
@@ -144,7 +160,8 @@ def test_standstill_options_survive_pickling() -> None:
 
 
 @pytest.mark.parametrize(
-    ("key", "value"), [("initial_lean_range", -0.1), ("initial_lean_range", 1.0), ("lock_steer", 1)]
+    ("key", "value"),
+    [("initial_lean_range", -0.1), ("initial_lean_range", 1.0), ("lock_steer", 1), ("zero_tilt", "yes")],
 )
 def test_bad_standstill_options_are_refused(key: str, value: object) -> None:
     with pytest.raises(ValueError, match=key):

@@ -10,7 +10,7 @@ import pytest
 
 from bikesim.parameters import BENCHMARK
 from bikesim.reference import critical_speeds, published
-from bikesim.reference.steady_turn import SteadyTurnSolver
+from bikesim.reference.steady_turn import NoSteadyTurn, SteadyTurnSolver
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +78,7 @@ def test_the_seed_s_findings_hold_for_the_benchmark(solver: SteadyTurnSolver) ->
 
 def test_no_turn_is_a_clear_error(solver: SteadyTurnSolver) -> None:
     """At 3 m/s the turns end in a fold near 28.5° lean (the steer runs past 40°)."""
-    with pytest.raises(RuntimeError, match="steady turn not found"):
+    with pytest.raises(NoSteadyTurn, match="no steady turn with lean = 0.523599, speed = 3: the root search"):
         solver.solve(lean=math.radians(30.0), speed=3.0)
 
 
