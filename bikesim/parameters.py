@@ -246,8 +246,10 @@ Control of a Bicycle", PhD dissertation, University of California, Davis, 2012 (
 CrescendoBenchmark.txt``; mean values, the ± measurement uncertainties dropped).  The
 base of the unmanned bicycle (issue #4)."""
 
+from bikesim.chen2005 import CHEN2005  # noqa: E402  (built from WhippleParameters above)
+
 #: Named parameter sets that the CLI accepts in place of a file path.
-PRESETS: dict[str, WhippleParameters] = {"benchmark": BENCHMARK, "crescendo": CRESCENDO}
+PRESETS: dict[str, WhippleParameters] = {"benchmark": BENCHMARK, "crescendo": CRESCENDO, "chen2005": CHEN2005}
 
 
 def load_parameters(path: str | Path) -> WhippleParameters:

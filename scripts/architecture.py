@@ -53,9 +53,10 @@ LAYERS = (
             "bikesim._lazy",
             "bikesim.inertia",
             "bikesim.measured",
+            "bikesim.chen2005",
         ),
         (),
-        "the 26 symbols, frames and signs, initial states, measured sets",
+        "the 26 symbols, frames and signs, initial states, measured sets, Chen's vehicle",
     ),
     Layer(
         "mechanism", ("bikesim.mechanism",), ("parameters",), "the tilt mechanism's parameters, kinematics"

@@ -250,7 +250,7 @@ def test_resolve_parameters_object_and_path(tmp_path):
 
 
 def test_resolve_unknown_preset():
-    expected = r"^params: 'benchmrk' is neither a preset \(benchmark, crescendo\)"
+    expected = r"^params: 'benchmrk' is neither a preset \(benchmark, crescendo, chen2005\)"
     with pytest.raises(ParameterError, match=expected):
         resolve_parameters("benchmrk")
 

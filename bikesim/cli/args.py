@@ -272,7 +272,10 @@ def add_command(
         default=default_params,
         type=params_arg,
         metavar="P",
-        help="a preset (benchmark, crescendo) or a .toml/.json file with the 26 Meijaard (2007) symbols"
+        help="a preset ("
+        + ", ".join(PRESETS)
+        + ") or a .toml/.json file with the 26 Meijaard (2007) symbols, "
+        "or a BicycleParameters <Name>Benchmark.txt (value+/-uncertainty) or its bicycle folder"
         + (
             "; or the unmanned bicycle: the preset unmanned, or a file with the tables bicycle "
             "and mechanism (bikesim.mechanism.parameters)"

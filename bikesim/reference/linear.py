@@ -29,8 +29,9 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -63,7 +64,7 @@ class CanonicalMatrices:
         return {k: getattr(self, k).tolist() for k in ("M", "C1", "K0", "K2")}
 
 
-def total_mass_center(p: WhippleParameters) -> tuple[float, float, float]:
+def total_mass_center(p: Any) -> tuple[Any, Any, Any]:
     """Total mass m_T [kg] and centre of mass (x_T, z_T) [m] of the bicycle (A1–A3)."""
     mT = p.mR + p.mB + p.mH + p.mF
     xT = (p.xB * p.mB + p.xH * p.mH + p.w * p.mF) / mT
@@ -73,7 +74,17 @@ def total_mass_center(p: WhippleParameters) -> tuple[float, float, float]:
 
 def canonical_matrices(p: WhippleParameters) -> CanonicalMatrices:
     """M, C1, K0, K2 from the parameter set by Meijaard et al. (2007) Appendix A."""
-    sl, cl = math.sin(p.lam), math.cos(p.lam)
+    entries = canonical_entries(p, math.sin, math.cos)
+    return CanonicalMatrices(**{k: np.array(v, dtype=float) for k, v in entries.items()})
+
+
+def canonical_entries(
+    p: Any, sin: Callable[[Any], Any], cos: Callable[[Any], Any]
+) -> dict[str, list[list[Any]]]:
+    """The Appendix A formulas in any number type: ``p`` has the 26 symbols as attributes (floats,
+    or e.g. ``mpmath.mpf`` with ``mpmath.sin``/``cos`` for the 50-digit recomputations of
+    ``scripts/recompute_benchmark_numbers.py``); M, C1, K0, K2 as nested lists."""
+    sl, cl = sin(p.lam), cos(p.lam)
     IRzz, IFzz = p.IRxx, p.IFxx  # axisymmetric wheels
     # Whole bicycle T (A1–A6): total mass, centre of mass and inertia about the rear contact.
     mT, xT, zT = total_mass_center(p)
@@ -91,7 +102,7 @@ def canonical_matrices(p: WhippleParameters) -> CanonicalMatrices:
     IAzz = p.IHzz + IFzz + p.mH * (p.xH - xA) ** 2 + p.mF * (p.w - xA) ** 2
     # Front assembly about the steer axis (A13–A16).
     uA = (xA - p.w - p.c) * cl - zA * sl
-    IAll = mA * uA**2 + IAxx * sl**2 + 2.0 * IAxz * sl * cl + IAzz * cl**2
+    IAll = mA * uA**2 + IAxx * sl**2 + 2 * IAxz * sl * cl + IAzz * cl**2
     IAlx = -mA * uA * zA + IAxx * sl + IAxz * cl
     IAlz = mA * uA * xA + IAxz * sl + IAzz * cl
     mu = p.c / p.w * cl  # (A17)
@@ -99,14 +110,14 @@ def canonical_matrices(p: WhippleParameters) -> CanonicalMatrices:
     SR, SF = p.IRyy / p.rR, p.IFyy / p.rF
     ST = SR + SF
     SA = mA * uA + mu * mT * xT
-    M = np.array([[ITxx, IAlx + mu * ITxz],
-                  [IAlx + mu * ITxz, IAll + 2.0 * mu * IAlz + mu**2 * ITzz]])  # fmt: skip
-    K0 = np.array([[mT * zT, -SA], [-SA, -SA * sl]])
-    K2 = np.array([[0.0, (ST - mT * zT) * cl / p.w],
-                   [0.0, (SA + SF * sl) * cl / p.w]])  # fmt: skip
-    C1 = np.array([[0.0, mu * ST + SF * cl + ITxz * cl / p.w - mu * mT * zT],
-                   [-(mu * ST + SF * cl), IAlz * cl / p.w + mu * (SA + ITzz * cl / p.w)]])  # fmt: skip
-    return CanonicalMatrices(M=M, C1=C1, K0=K0, K2=K2)
+    M = [[ITxx, IAlx + mu * ITxz],
+         [IAlx + mu * ITxz, IAll + 2 * mu * IAlz + mu**2 * ITzz]]  # fmt: skip
+    K0 = [[mT * zT, -SA], [-SA, -SA * sl]]
+    K2 = [[0 * mT, (ST - mT * zT) * cl / p.w],
+          [0 * mT, (SA + SF * sl) * cl / p.w]]  # fmt: skip
+    C1 = [[0 * mT, mu * ST + SF * cl + ITxz * cl / p.w - mu * mT * zT],
+          [-(mu * ST + SF * cl), IAlz * cl / p.w + mu * (SA + ITzz * cl / p.w)]]  # fmt: skip
+    return {"M": M, "C1": C1, "K0": K0, "K2": K2}
 
 
 def state_space(

@@ -24,9 +24,11 @@ transcriptions are the sources, and several independent ones agree:
   ``hazelnusse/libbicycle`` ``src/tests/benchmark_steady_turns.h`` (commit c818c3c5) and
   ``moorepants/dissertation`` ``tables/eom/nonlin.html`` (commit 674a9edb).
 
-Constants marked "recomputed, not published" were not found in print; they come from an
-independent 50-digit recomputation (benchmark_numbers.md) and are kept here so that the
-tests type in no numbers of their own.
+Constants marked "recomputed, not published" were not found in print; they come from the
+50-digit recomputation of ``scripts/recompute_benchmark_numbers.py`` (mpmath, the exact
+Table 1 parameters; → ``docs/results/benchmark_numbers.md``), which
+``tests/reference/test_linear.py`` reruns, and are kept here so that the tests type in no
+numbers of their own.
 
 References
 ----------
@@ -196,9 +198,9 @@ WEAVE_BIFURCATION_SPEED = 0.68428307889246
 #: The double real root at v_d [1/s]; 14 decimals.
 WEAVE_BIFURCATION_ROOT = 3.78290405129320
 
-#: Verification finding (benchmark_numbers.md §3.1), not published: the largest deviation
-#: of the five Table 2(a) values above from 50-digit recomputations from the exact Table 1
-#: parameters (v_c: 1.1e-14; v_w: 6e-15; v_d: 4e-15; root and frequency: < 1e-14).  The
+#: Verification finding, not published: the largest deviation of the five Table 2(a) values
+#: above from their 50-digit recomputation (``scripts/recompute_benchmark_numbers.py``) from
+#: the exact Table 1 parameters (v_c: 1.1e-14; v_w: 6e-15; v_d: 4e-15; root and frequency: < 1e-14).  The
 #: printed values are float64 results, not correctly rounded: v_w and v_c are off by one
 #: unit in the 14th decimal, more than tolerance(14).
 CRITICAL_SPEED_MAX_DEVIATION = 1.1e-14
@@ -259,8 +261,9 @@ TABLE2_DECIMALS: dict[int, tuple[tuple[int, int], ...]] = {
     v: tuple(_TABLE2_FEWER_DECIMALS.get((v, i), (14, 14)) for i in range(4)) for v in TABLE2_EIGENVALUES
 }
 
-#: Verification finding (benchmark_numbers.md §3.2), not published: the largest deviation
-#: of any real or imaginary part in TABLE2_EIGENVALUES from 50-digit recomputations, the
+#: Verification finding, not published: the largest deviation of any real or imaginary part
+#: in TABLE2_EIGENVALUES from their 50-digit recomputation (``scripts/
+#: recompute_benchmark_numbers.py``), the
 #: castering entry at v = 7 (note ‡, 6.0e-13) excepted; the worst is the v = 9 weave
 #: frequency (8.8e-14).  Like Table 2(a), the entries are float64 results: 14 printed
 #: decimals are not 14 correct ones.
@@ -330,7 +333,8 @@ BASU_MANDAL_SIGNIFICANT_DIGITS = {
 }
 
 # --------------------------------------------------------------------------------------
-# Linear steady-turn checks (benchmark_numbers.md §6.2): recomputed, not published.
+# Linear steady-turn checks: recomputed, not published (``scripts/recompute_benchmark_numbers.py``,
+# 50 digits; the closed forms below).
 # Hands-free (T_δ = 0) turns bifurcate from straight running at v = v_c along the null
 # vector of g K0 + v_c² K2.  With steer torque, the roll row (g K0 + v² K2)[0]·[φ, δ] = 0
 # fixes δ/φ and then T_δ/φ = (g K0 + v² K2)[1]·[1, δ/φ].
@@ -351,3 +355,28 @@ LINEAR_STEADY_TURN_DECIMALS = {
     3.0: (14, 14),
     5.0: (15, 14),
 }
+
+# --------------------------------------------------------------------------------------
+# [C2005] C.-K. Chen, T.-S. Dao, C.-K. Yang, "Turning dynamics and equilibrium of two-wheeled
+# vehicles", J. Mech. Sci. Technol. 19 (2005) 377–387, Table 2 (selected equilibria of their
+# vehicle, bikesim.chen2005), read from the seed's garbled text: each entry with the
+# decimals printed; v_x's last two entries show only two legible decimals.  Units: deg,
+# rad/s, km/h (Chen's velocity components of point c in his body frame), m, N m.
+# --------------------------------------------------------------------------------------
+
+#: lean [deg] -> printed values (see the comment above).
+CHEN2005_TABLE2: dict[int, dict[str, float]] = {
+    10: {"steer_deg": 14.739, "yaw_rate": 0.581, "v_x": 10.283, "v_y": 0.750, "v_z": -0.167,
+         "height_c": 0.813, "pitch_deg": -0.175, "steer_torque": -0.0931, "radius_c": 4.9418},
+    15: {"steer_deg": 22.542, "yaw_rate": 0.906, "v_x": 9.552, "v_y": 1.168, "v_z": 0.373,
+         "height_c": 0.796, "pitch_deg": -0.329, "steer_torque": 0.0745, "radius_c": 2.9514},
+    20: {"steer_deg": 31.157, "yaw_rate": 1.291, "v_x": 8.37, "v_y": 1.568, "v_z": -0.657,
+         "height_c": 0.774, "pitch_deg": -0.424, "steer_torque": -0.0201, "radius_c": 1.8459},
+    25: {"steer_deg": 41.731, "yaw_rate": 1.798, "v_x": 6.61, "v_y": 2.065, "v_z": -1.065,
+         "height_c": 0.747, "pitch_deg": -0.562, "steer_torque": -0.0010, "radius_c": 1.0745},
+}  # fmt: skip
+#: Decimals printed per column of CHEN2005_TABLE2 (v_x: 3, except 2 at 20° and 25°).
+CHEN2005_TABLE2_DECIMALS = {
+    "steer_deg": 3, "yaw_rate": 3, "v_x": 3, "v_y": 3, "v_z": 3, "height_c": 3, "pitch_deg": 3,
+    "steer_torque": 4, "radius_c": 4,
+}  # fmt: skip

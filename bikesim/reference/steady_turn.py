@@ -152,6 +152,10 @@ class SteadyTurnSolver:
             points["com"][1],
         )
 
+    def contact_point(self, q: FloatArray, qd: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Position and velocity of the rear contact point."""
+        return self._points(q, qd)["rear"]
+
     def _points(self, q: FloatArray, qd: FloatArray) -> dict[str, tuple[FloatArray, FloatArray]]:
         """Positions and velocities of the two (geometric) contact points and the total CoM."""
         m = self.model

@@ -309,3 +309,33 @@ def test_doctests(module):
     result = doctest.testmod(module)
     assert result.attempted > 0
     assert result.failed == 0
+
+
+# -- the recomputed constants come from the repository's own 50-digit script ------------------
+
+
+def test_recomputed_constants_are_the_scripts() -> None:
+    pytest.importorskip("mpmath")
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "scripts" / "recompute_benchmark_numbers.py"
+    spec = importlib.util.spec_from_file_location("recompute_benchmark_numbers", path)
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    r = script.recompute()
+    assert abs(float(r["hands_free"]) - published.HANDS_FREE_TURN_RATIO) <= tolerance(
+        published.HANDS_FREE_TURN_RATIO_DECIMALS
+    )
+    for v, (ratio, torque) in r["turns"].items():
+        ratio_dec, torque_dec = published.LINEAR_STEADY_TURN_DECIMALS[v]
+        assert abs(float(ratio) - published.LINEAR_STEADY_TURN[v][0]) <= tolerance(ratio_dec)
+        assert abs(float(torque) - published.LINEAR_STEADY_TURN[v][1]) <= tolerance(torque_dec)
+    found = script.deviations(r)
+    assert found["table2a_max"] == pytest.approx(published.CRITICAL_SPEED_MAX_DEVIATION, rel=0.1)
+    assert found["table2bc_max_castering_7_excepted"] == pytest.approx(
+        published.TABLE2_MAX_DEVIATION, rel=0.1
+    )
+    # Note ‡ of published.py: off by more than half a unit of the 12th decimal, less than of the 11th.
+    assert tolerance(12) < found["table2_castering_7"] < tolerance(11)

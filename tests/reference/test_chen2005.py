@@ -1,0 +1,47 @@
+"""Chen, Dao & Yang (2005): their vehicle reconstructed from Table 1 (preset ``chen2005``), and
+the columns of their Table 2 that its geometry pins down, to the printed digits."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+
+import pytest
+
+from bikesim.chen2005 import CHEN2005, POINT_C, TABLE1
+from bikesim.parameters import PRESETS, fork_offset
+from bikesim.reference import published
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "chen2005_table2.py"
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("chen2005_table2", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_reconstruction_keeps_chens_geometry() -> None:
+    assert PRESETS["chen2005"] is CHEN2005
+    eps, r = math.radians(TABLE1.rake_deg), TABLE1.r
+    height_c = -POINT_C[2]
+    # Eq. (33): L_AB, rear contact to where the fork line meets the ground, is w + c.
+    l_ab = -TABLE1.rho_b[0] + TABLE1.rho_e[0] + (height_c - TABLE1.rho_e[2]) * math.tan(eps)
+    assert CHEN2005.w + CHEN2005.c == pytest.approx(l_ab, rel=1e-14)
+    assert fork_offset(CHEN2005) == pytest.approx(0.0, abs=1e-15)  # ρ_d lies on the fork axis
+    # ρ_d's printed length is the fork-axis distance from e to the wheel centre, to its digits.
+    assert (height_c - TABLE1.rho_e[2] - r) / math.cos(eps) == pytest.approx(TABLE1.rho_d[2], abs=5e-4)
+    assert CHEN2005.mR + CHEN2005.mB + CHEN2005.mH + CHEN2005.mF == pytest.approx(21.1)
+
+
+def test_table2_at_ten_degrees_to_the_printed_digits() -> None:
+    script = _script()
+    lean = 10
+    steer = published.CHEN2005_TABLE2[lean]["steer_deg"]
+    ours, printed = script.row(TABLE1, lean, steer), script.printed(lean)
+    tolerance = script.kinematic_tolerance(lean, steer)
+    for key in script.KINEMATIC:
+        assert abs(ours[key] - printed[key]) <= tolerance[key], key
