@@ -41,6 +41,7 @@ from bikesim.sim.simulation import Simulation
 from bikesim.sim.unmanned import MechanismJoints, PlatformPoseController, UnmannedSimulation
 from bikesim.states import UprightState
 from bikesim.validation.regression import Row
+from bikesim.validation.unmanned_turns import unmanned_turn_rows
 
 FloatArray = NDArray[np.float64]
 
@@ -306,7 +307,8 @@ def unmanned_regression_report(
 ) -> list[Row]:
     """The unmanned bicycle's regression quantities for one contact mode: the welded-frame
     platform trajectory, lean and steer of the whole bicycle with the platform held and
-    driven, and the static balance lean."""
+    driven, steady turns with the platform shifted and turned
+    (:mod:`bikesim.validation.unmanned_turns`), and the static balance lean."""
     say = progress or (lambda _message: None)
     rows = []
     say("mechanism on a welded frame, 2 s")
@@ -337,6 +339,8 @@ def unmanned_regression_report(
                     UNMANNED_TOLERANCES["ride_angle"][mode],
                 )
             )
+    say("steady turns, platform shifted and turned")
+    rows += unmanned_turn_rows(params, m, mode)
     say("static balance")
     for u in (-0.06, 0.06):
         lean, offset = static_balance_residual(params, m, Pose(u, 0.0, 0.0))

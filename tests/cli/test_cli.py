@@ -827,3 +827,39 @@ def test_json_numbers_are_finite(capsys: pytest.CaptureFixture[str]) -> None:
     data = run_json(capsys, ["eig", "--params", "benchmark", "--source", "reference", "--speeds", "0,10"])
     flat = np.asarray(data["eigenvalues"]).ravel()
     assert all(math.isfinite(x) for x in flat)
+
+
+def test_equilibria_of_the_unmanned_bicycle_with_the_platform_held(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from bikesim.mechanism import MechanismParameters, Pose
+    from bikesim.parameters import CRESCENDO
+    from bikesim.reference.unmanned_turn import UnmannedTurnSolver
+
+    argv = [
+        "equilibria",
+        "--params",
+        "unmanned",
+        "--platform",
+        "0.04,0,10",
+        "--lean",
+        "-5,5",
+        "--speed",
+        "5.5",
+    ]
+    assert main([*argv, "--json"]) == 0
+    turns = json.loads(capsys.readouterr().out)
+    expected = UnmannedTurnSolver(CRESCENDO, MechanismParameters()).solve(
+        Pose(0.04, 0.0, math.radians(10.0)), 5.5, lean=math.radians(5.0)
+    )
+    assert turns[1]["steer_deg"] == pytest.approx(math.degrees(expected.steer), rel=1e-12)
+    assert turns[1]["force_u"] == pytest.approx(expected.wrench[0], rel=1e-9)
+    assert turns[0]["radius_rear"] > turns[1]["radius_rear"]  # tighter towards the shifted load
+    assert main(argv) == 0 and "F_u [N]" in capsys.readouterr().out
+    assert main(["equilibria", "--params", "unmanned", "--lean", "5", "--steer", "2"]) == 2
+    assert "--speed" in capsys.readouterr().err
+    assert (
+        main(["equilibria", "--params", "benchmark", "--platform", "0,0,0", "--lean", "5", "--speed", "5"])
+        == 2
+    )
+    assert "no tilt mechanism" in capsys.readouterr().err
