@@ -40,6 +40,7 @@ __all__ = [
     "ParameterError",
     "WhippleParameters",
     "load_parameters",
+    "real_number",
     "resolve_parameters",
     "save_parameters",
 ]
@@ -47,6 +48,34 @@ __all__ = [
 
 class ParameterError(ValueError):
     """A parameter set that breaks a rule; the message names the field and the rule."""
+
+
+#: Physical ranges of the symbols, beyond the model's own rules: a set outside them is no
+#: bicycle (and would overflow or lose the dynamics to round-off).  Lengths [m] by absolute
+#: value, masses [kg], inertia components [kg m²] by absolute value, g [m/s²].
+LENGTH_MAX = 100.0
+RADIUS_MIN = 1e-3
+MASS_RANGE = (1e-3, 1e5)
+INERTIA_MAX = 1e6
+G_MAX = 100.0
+#: The fastest forward speed [m/s] any command or environment accepts.
+SPEED_MAX = 100.0
+
+
+def real_number(name: str, value: object) -> float:
+    """``value`` as a finite float, or a :class:`ParameterError` naming ``name``: bools,
+    non-numbers and numbers that overflow a float (e.g. a 400-digit integer) are refused."""
+    # numbers.Real admits int, float and numpy scalars; bool is excluded on purpose.
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name}: must be a real number, got {type(value).__name__} {value!r:.60}")
+    try:
+        number = float(value)
+    except OverflowError:
+        digits = int(value.bit_length() * math.log10(2)) + 1 if isinstance(value, int) else "many"
+        raise ParameterError(f"{name}: must be finite, got an integer of about {digits} digits") from None
+    if not math.isfinite(number):
+        raise ParameterError(f"{name}: must be finite, got {value!r}")
+    return number
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -119,17 +148,7 @@ class WhippleParameters:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            # numbers.Real admits int, float and numpy scalars; bool is excluded on purpose.
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ParameterError(f"{f.name}: must be a real number, got {type(value).__name__} {value!r}")
-            try:
-                number = float(value)
-            except OverflowError:
-                raise ParameterError(f"{f.name}: must be finite, got {value!r}") from None
-            if not math.isfinite(number):
-                raise ParameterError(f"{f.name}: must be finite, got {value!r}")
-            object.__setattr__(self, f.name, number)
+            object.__setattr__(self, f.name, real_number(f.name, getattr(self, f.name)))
         self.validate()
 
     # -- validation ---------------------------------------------------------------
@@ -139,6 +158,7 @@ class WhippleParameters:
         for name in ("w", "g", "rR", "rF", "mR", "mB", "mH", "mF"):
             if getattr(self, name) <= 0.0:
                 raise ParameterError(f"{name}: must be > 0, got {getattr(self, name)!r}")
+        self._validate_ranges()
         if not abs(self.lam) < math.pi / 2:
             raise ParameterError(f"lam: steer axis tilt must satisfy |lam| < pi/2, got {self.lam!r}")
         for fields in BODIES.values():
@@ -159,6 +179,38 @@ class WhippleParameters:
                 stacklevel=4,
             )
         self._validate_geometry()
+
+    def _validate_ranges(self) -> None:
+        """The physical ranges (:data:`LENGTH_MAX`, :data:`MASS_RANGE`, ...) and centres of mass
+        above the ground."""
+        for name in ("w", "c", "rR", "rF", "xB", "zB", "xH", "zH"):
+            if abs(getattr(self, name)) > LENGTH_MAX:
+                raise ParameterError(
+                    f"{name}: must satisfy |{name}| <= {LENGTH_MAX:g} m, got {getattr(self, name)!r}"
+                )
+        for name in ("rR", "rF"):
+            if getattr(self, name) < RADIUS_MIN:
+                raise ParameterError(f"{name}: must be >= {RADIUS_MIN:g} m, got {getattr(self, name)!r}")
+        for name in ("mR", "mB", "mH", "mF"):
+            low, high = MASS_RANGE
+            if not low <= getattr(self, name) <= high:
+                raise ParameterError(
+                    f"{name}: must be in [{low:g}, {high:g}] kg, got {getattr(self, name)!r}"
+                )
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name.startswith("I") and abs(value) > INERTIA_MAX:
+                raise ParameterError(
+                    f"{f.name}: must satisfy |{f.name}| <= {INERTIA_MAX:g} kg m², got {value!r}"
+                )
+        if self.g > G_MAX:
+            raise ParameterError(f"g: must be <= {G_MAX:g} m/s², got {self.g!r}")
+        for name in ("zB", "zH"):
+            if getattr(self, name) >= 0.0:
+                raise ParameterError(
+                    f"{name}: the centre of mass must be above the ground (z down: {name} < 0), "
+                    f"got {getattr(self, name)!r}"
+                )
 
     def _validate_geometry(self) -> None:
         # Wheels overlap when their centres are closer than the sum of the radii.
@@ -276,6 +328,12 @@ def read_parameter_file(path: str | Path) -> dict[str, Any]:
             values = json.loads(text, object_pairs_hook=_unique_keys)
     except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
         raise ParameterError(f"{path.name}: not valid {suffix[1:].upper()} ({exc})") from None
+    except RecursionError:
+        raise ParameterError(f"{path.name}: nested too deeply to be a parameter table") from None
+    except ParameterError:
+        raise
+    except ValueError as exc:  # e.g. Python's limit on the digits of an integer
+        raise ParameterError(f"{path.name}: a value cannot be read as a number ({exc})") from None
     if not isinstance(values, dict):
         raise ParameterError(f"{path.name}: must be a table of symbol = value, got {type(values).__name__}")
     return values

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, NoReturn
 
 from bikesim.mechanism import MechanismParameters
-from bikesim.parameters import PRESETS, ParameterError, WhippleParameters
+from bikesim.parameters import PRESETS, SPEED_MAX, ParameterError, WhippleParameters
 from bikesim.sim.modes import MODES
 
 if TYPE_CHECKING:
@@ -27,6 +27,10 @@ MAX_SPEEDS = 100_000
 PROGRESSION_TOL = 1e-9
 SOURCES = ("reference", "mujoco")
 METHODS = ("continuous", "step")
+#: The one default linearization of every command that identifies eigenvalues from MuJoCo:
+#: the step map at the model's timestep (what a simulation does; the more accurate one for the
+#: fast mode, 2.4e-3 against the vector field's 6.3e-3 on the benchmark).
+DEFAULT_METHOD = "step"
 METHOD_LABELS = {"continuous": "linearized vector field", "step": "linearized step map"}
 #: Leans and steer angles given in degrees must satisfy |angle| < this.
 MAX_ANGLE_DEG = 90.0
@@ -92,8 +96,17 @@ class NumberList:
     """None for an allowed (finite) value, else the rule it breaks (``must be >= 0``)."""
 
 
+#: The physical ranges of the command line's magnitudes (beyond them no bicycle is ridden, and
+#: the integrations overflow or run for days): speeds [m/s], initial rates [rad/s], durations [s].
+MAX_SPEED = SPEED_MAX
+MAX_RATE = 100.0
+MAX_DURATION = 3600.0
+
+
 def _nonnegative(value: float) -> str | None:
-    return None if value >= 0.0 else "must be >= 0"
+    if value < 0.0:
+        return "must be >= 0"
+    return None if value <= MAX_SPEED else f"must be <= {MAX_SPEED:g} m/s"
 
 
 def _lean_rule(value: float) -> str | None:
@@ -235,6 +248,12 @@ def angle_rule(name: str, limit_deg: float, why: str = "") -> Callable[[float], 
 
 finite_arg = number_arg(lambda value: None)
 positive_arg = number_arg(lambda value: None if value > 0.0 else "must be > 0")
+rate_arg = number_arg(
+    lambda value: None if abs(value) <= MAX_RATE else f"must satisfy |rate| <= {MAX_RATE:g} rad/s"
+)
+duration_arg = number_arg(
+    lambda value: None if 0.0 < value <= MAX_DURATION else f"must be > 0 and <= {MAX_DURATION:g} s"
+)
 steer_arg = number_arg(angle_rule("steer", MAX_ANGLE_DEG))
 initial_lean_arg = number_arg(angle_rule("lean", FALL_LEAN_DEG, " (the fall limit)"))
 
@@ -315,8 +334,8 @@ def add_mujoco_options(sub: argparse.ArgumentParser) -> None:
         "--method",
         choices=METHODS,
         default=None,
-        help="MuJoCo linearization: continuous (the vector field) or step (the discrete step "
-        "map); default continuous; --source mujoco only",
+        help="MuJoCo linearization: step (the step map at the model's timestep, what a simulation "
+        "does; default) or continuous (the vector field); --source mujoco only",
     )
 
 
@@ -326,4 +345,4 @@ def mujoco_options(args: argparse.Namespace) -> tuple[str, str]:
         for option in ("mode", "method"):
             if getattr(args, option, None) is not None:
                 raise UsageError(f"argument --{option}: applies only to --source mujoco")
-    return args.mode or "fast", getattr(args, "method", None) or "continuous"
+    return args.mode or "fast", getattr(args, "method", None) or DEFAULT_METHOD

@@ -40,9 +40,8 @@ def _cmd_compare(args: argparse.Namespace) -> CommandResult:
     report: list[tuple[str, list[dict[str, object]]]] = []
     for mode in modes:
 
-        def progress(message: str, mode: str = mode) -> None:
-            if not args.json:
-                print(f"{PROG} compare: {mode} mode: {message}", file=sys.stderr, flush=True)
+        def progress(message: str, mode: str = mode) -> None:  # on stderr, JSON mode included
+            print(f"{PROG} compare: {mode} mode: {message}", file=sys.stderr, flush=True)
 
         if named.mechanism is None:
             computed = regression_report(named.params, mode, progress=progress)

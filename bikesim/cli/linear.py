@@ -9,6 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from bikesim.cli.args import (
+    DEFAULT_METHOD,
     METHOD_LABELS,
     METHODS,
     NamedParameters,
@@ -21,6 +22,7 @@ from bikesim.cli.args import (
     speeds_arg,
 )
 from bikesim.cli.output import (
+    CommandResult,
     ComplexArray,
     Payload,
     align_decimal,
@@ -95,7 +97,7 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
     table.add_argument(
         "--method",
         choices=METHODS,
-        default="step",
+        default=DEFAULT_METHOD,
         help="MuJoCo linearization: step (the step map at the model's timestep, what a "
         "simulation does; default) or continuous (the vector field)",
     )
@@ -251,42 +253,63 @@ def _critical_speed_uncertainty(args: argparse.Namespace, named: NamedParameters
     return header + "\n\n" + render_table(rows) + "\n"
 
 
-def _cmd_table(args: argparse.Namespace) -> str:
+def _cmd_table(args: argparse.Namespace) -> CommandResult:
+    from bikesim.sim.native import NativeBuildError
+
     named: NamedParameters = args.params
     p = named.params
     speeds: list[float] = args.speeds
     values = {"reference": eigenvalues(p, speeds)}
-    crit = {"reference": critical_speeds(p)}
+    crit: dict[str, tuple[float | None, float | None]] = {"reference": critical_speeds(p)}
     method: str = args.method
+    unavailable: dict[str, str] = {}
     for mode in MODES:
-        values[mode] = _eigenvalues(p, speeds, "mujoco", mode, method)
-        crit[mode] = _critical_speeds(p, "mujoco", mode, method)
+        try:
+            values[mode] = _eigenvalues(p, speeds, "mujoco", mode, method)
+            crit[mode] = _critical_speeds(p, "mujoco", mode, method)
+        except NativeBuildError as exc:  # no C compiler: print what can be computed, and why not the rest
+            unavailable[mode] = str(exc)
+    modes = [mode for mode in MODES if mode not in unavailable]
     errors = {
         mode: [max_relative_error(values["reference"][i], values[mode][i]) for i in range(len(speeds))]
-        for mode in MODES
+        for mode in modes
     }
+    error = (
+        None
+        if not unavailable
+        else "; ".join(f"MuJoCo {m} mode unavailable: {e}" for m, e in unavailable.items())
+    )
     if args.json:
         payload: Payload = {"speeds": [json_float(v) for v in speeds]}
-        payload.update({key: json_complex_rows(values[key]) for key in ("reference", *MODES)})
-        payload["max_relative_error"] = {mode: [json_float(e) for e in errors[mode]] for mode in MODES}
+        payload.update({key: json_complex_rows(values[key]) for key in ("reference", *modes)})
+        payload.update(dict.fromkeys(unavailable))
+        payload["max_relative_error"] = {mode: [json_float(e) for e in errors[mode]] for mode in modes}
         payload["critical_speeds"] = {
             key: {"weave": json_optional(w), "capsize": json_optional(c)} for key, (w, c) in crit.items()
         }
-        return dumps(payload)
+        if unavailable:
+            payload["unavailable"] = unavailable
+        return CommandResult(dumps(payload), 1 if unavailable else 0, error)
 
     keys = ("reference", *MODES)
-    cells = {key: complex_cells(list(values[key].ravel())) for key in keys}
     n = values["reference"].shape[1]
+    blank = ["-"] * (len(speeds) * n)
+    cells = {key: complex_cells(list(values[key].ravel())) if key in values else blank for key in keys}
     rows = [["v [m/s]", "reference", "MuJoCo fast", "MuJoCo exact"]]
     for i, v in enumerate(speeds):
         for j in range(n):
             rows.append([speed_label(v) if j == 0 else "", *(cells[key][i * n + j] for key in keys)])
-        rows.append(["", "max rel. error", *(f"{errors[mode][i]:.1e}" for mode in MODES)])
+        rows.append(
+            ["", "max rel. error", *(f"{errors[mode][i]:.1e}" if mode in errors else "-" for mode in MODES)]
+        )
     crit_rows = [["critical speeds [m/s]", "reference", "MuJoCo fast", "MuJoCo exact"]]
     for k, name in enumerate(("weave", "capsize")):
         ref = crit["reference"][k]
         row = [name, crit_label(ref)]
         for mode in MODES:
+            if mode in unavailable:
+                row.append("-")
+                continue
             v_mode = crit[mode][k]
             label = crit_label(v_mode)
             if ref is not None and v_mode is not None:
@@ -302,7 +325,10 @@ def _cmd_table(args: argparse.Namespace) -> str:
     body = render_table(rows, right=[True, False, False, False])
     footer = render_table(crit_rows)
     note = "(in parentheses: relative error against the reference)"
-    return "\n".join([*header, body, "", footer, note]) + "\n"
+    missing = [f"(-: MuJoCo {m} mode unavailable: {e})" for m, e in unavailable.items()]
+    return CommandResult(
+        "\n".join([*header, body, "", footer, note, *missing]) + "\n", 1 if unavailable else 0, error
+    )
 
 
 #: Columns of ``bikesim equilibria``: (key of SteadyTurn.as_dict(), heading, decimals).

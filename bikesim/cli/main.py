@@ -41,7 +41,7 @@ Usage examples::
         --duration 5 --json
 
     # the regression report: every quantity of bikesim.validation.regression.regression_report with its
-    # tolerance, for both contact modes (or one, with --mode); progress on stderr (not with --json)
+    # tolerance, for both contact modes (or one, with --mode); progress on stderr (also with --json)
     bikesim compare --params benchmark
     bikesim compare --params benchmark --mode exact --json
 
@@ -70,15 +70,18 @@ Angles in the output are in radians, except where a key or column says deg; lean
 and yaw are positive to the right (Meijaard et al. 2007).  In JSON, NaN and infinities
 are written as null.
 
-Exit status: 0 on success; 2 for bad input (an unknown preset, an unreadable or
-invalid parameter file, a bad option value, an unknown or missing option), with
-one line ``bikesim: error: <message>`` on stderr; 1, also with one line on
-stderr, when the computation itself fails (e.g. the exact mode's C callback
-cannot be built, an identification finds no equilibrium, ``equilibria`` finds no
-steady turn at a lean (the line names the lean), or ``rollout --video`` lacks imageio or
-a GL context).  ``compare`` exits with 1 when a quantity
-exceeds its tolerance, after printing the whole report (with a one-line complaint on stderr
-unless ``--json``: the JSON's ``"passed"`` is false).
+Exit status: 0 on success; 2 for bad input (an unknown preset, an unreadable or invalid
+parameter file, a magnitude outside its physical range — ``bikesim.parameters`` and
+``bikesim.cli.args`` give them —, a bad option value, an unknown or missing option), with one
+line ``bikesim: error: <message>`` naming the field or argument on stderr; 1, also with one
+line on stderr, when the computation itself fails or finds nothing (e.g. the exact mode's C
+callback cannot be built — ``table`` then prints the rest —, an identification finds no
+equilibrium, ``equilibria`` finds no steady turn at a lean (after the whole table, the
+``none`` rows say why), a ``rollout`` episode diverged (the files are written), or ``rollout
+--video`` lacks imageio or a GL context); ``compare`` exits with 1 when a quantity exceeds its
+tolerance, after printing the whole report; 130 when interrupted (Ctrl-C) and 143 when
+terminated (SIGTERM), quietly, leaving no temporary file.  Every figure of these rules is
+counted by ``scripts/reliability.py`` (``docs/reliability.md``).
 """
 
 from __future__ import annotations
@@ -87,6 +90,7 @@ import argparse
 import dataclasses
 import json
 import os
+import signal
 import sys
 import warnings
 from collections.abc import Sequence
@@ -95,6 +99,7 @@ from bikesim import __version__
 from bikesim.cli import compare, linear, rollout, simulate, turns, vehicle
 from bikesim.cli.args import NamedParameters, Parser, UsageError
 from bikesim.cli.output import CommandResult, dumps
+from bikesim.cli.signals import TERMINATED, terminate
 from bikesim.inertia import TriangleInequalityWarning, balance_inertia
 from bikesim.parameters import ParameterError
 
@@ -107,8 +112,12 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``bikesim`` argument parser (errors raise :class:`~bikesim.cli.args.UsageError`)."""
     parser = Parser(
         prog=PROG,
-        description="The Whipple-Carvallo benchmark bicycle (Meijaard et al. 2007): the linear "
-        "reference model and the MuJoCo model, compared.",
+        description="Two-wheeled vehicles in MuJoCo against analytic reference models: the "
+        "Whipple-Carvallo bicycle (Meijaard et al. 2007: presets benchmark, crescendo, chen2005, or "
+        "any parameter file; linear, eig, critical-speeds, table, equilibria, simulate, compare, "
+        "rollout), the unmanned bicycle with its 2-RHR tilt mechanism (--params unmanned: compare, "
+        "equilibria --platform, rollout of UnmannedBicycle-v0), and the wheeled vehicles of the "
+        "steering study (vehicle: three-wheeler, articulated, car, car-4ws).",
         epilog="Run 'bikesim COMMAND --help' for the options of a command.",
         allow_abbrev=False,
     )
@@ -196,16 +205,32 @@ def main(argv: Sequence[str] | None = None) -> int:
             shown.add(str(message))
             _warn(str(message))
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("always", TriangleInequalityWarning)
-        warnings.showwarning = show
-        return _main(argv)
+    previous = signal.getsignal(signal.SIGTERM)
+    # SIGTERM ends the run as Ctrl-C does (bikesim.cli.signals).
+    signal.signal(signal.SIGTERM, terminate)
+    TERMINATED.clear()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("always", TriangleInequalityWarning)
+            warnings.showwarning = show
+            status = _main(argv)
+    except KeyboardInterrupt:
+        status = _fail("interrupted", 130)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    # A SIGTERM that landed inside an extension module's import surfaces as an ImportError: the
+    # exit status is still the signal's.
+    return 128 + TERMINATED[0] if TERMINATED else status
 
 
 def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
+    tokens = list(sys.argv[1:] if argv is None else argv)
+    for token in tokens:  # argparse turns OPTION=-- into an empty list that skips the option's type
+        if token.startswith("--") and token.partition("=")[2] == "--":
+            return _fail(f"argument {token.partition('=')[0]}: expected a value, got '--'", 2)
     try:
-        args = parser.parse_args(_attach_negative_values(sys.argv[1:] if argv is None else argv))
+        args = parser.parse_args(_attach_negative_values(tokens))
     except UsageError as exc:
         return _fail(str(exc), 2)
     except SystemExit as exc:  # --help and --version

@@ -6,8 +6,10 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from bikesim.cli.args import NamedParameters, UsageError, add_command, add_mode_option, int_arg, speed_arg
-from bikesim.cli.output import dumps
+from bikesim.cli.output import CommandResult, dumps
 from bikesim.envs.defaults import BICYCLE
 from bikesim.envs.tasks import TASKS
 
@@ -86,7 +88,8 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
     )
 
 
-def _cmd_rollout(args: argparse.Namespace) -> str:
+def _cmd_rollout(args: argparse.Namespace) -> CommandResult:
+    from bikesim.cli.signals import terminated
     from bikesim.rollout import RolloutInputError, write_rollouts  # imports mujoco when run
 
     named: NamedParameters = args.params
@@ -121,15 +124,25 @@ def _cmd_rollout(args: argparse.Namespace) -> str:
             batch=not args.no_batch,
             video=args.video,
             progress=not args.json,
+            cancelled=terminated,
         )
     except RolloutInputError as exc:
         option = None if exc.option is None else "--" + exc.option.replace("_", "-")
         raise UsageError(exc.detail if option is None else f"argument {option}: {exc.detail}") from None
     summary = result.summary()
     out = Path(args.out)
+    diverged = int(np.sum(np.nanmax(result.arrays["info_diverged"], axis=1) > 0))
+    error = None
+    if diverged:
+        error = (
+            f"{diverged} of {summary['episodes']} episodes diverged (info_diverged in {out}); the files are "
+            "written, but their trajectories end in a diverged simulation"
+        )
     files = [str(out), str(out.with_suffix(".json"))] + ([] if args.video is None else [str(args.video)])
     if args.json:
-        return dumps({**summary, "files": files})
+        return CommandResult(
+            dumps({**summary, "diverged": diverged, "files": files}), 1 if diverged else 0, error
+        )
     env = result.metadata["env"]
     lines = [
         f"Rollouts of {result.metadata['env_id']} ({env['mode']} mode, {env['task']} task, target speed "
@@ -142,7 +155,7 @@ def _cmd_rollout(args: argparse.Namespace) -> str:
         f"{summary['stepped_episodes']}; {summary['wall_time_s']:.3g} s",
         "wrote " + ", ".join(files),
     ]
-    return "\n".join(lines) + "\n"
+    return CommandResult("\n".join(lines) + "\n", 1 if diverged else 0, error)
 
 
 def _trained_env(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:

@@ -14,10 +14,12 @@ from bikesim.cli.args import (
     UsageError,
     add_command,
     add_mode_option,
+    duration_arg,
     finite_arg,
     initial_lean_arg,
     mujoco_options,
     positive_arg,
+    rate_arg,
     speed_arg,
     steer_arg,
 )
@@ -68,20 +70,29 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
         "--steer", type=steer_arg, default=0.0, metavar="DEG", help="initial steer [deg]; default 0"
     )
     simulate.add_argument(
-        "--lean-rate", type=finite_arg, default=0.0, metavar="RAD_S", help="initial lean rate [rad/s]"
+        "--lean-rate",
+        type=rate_arg,
+        default=0.0,
+        metavar="RAD_S",
+        help="initial lean rate [rad/s], |rate| <= 100",
     )
     simulate.add_argument(
-        "--steer-rate", type=finite_arg, default=0.0, metavar="RAD_S", help="initial steer rate [rad/s]"
+        "--steer-rate",
+        type=rate_arg,
+        default=0.0,
+        metavar="RAD_S",
+        help="initial steer rate [rad/s], |rate| <= 100",
     )
     simulate.add_argument(
         "--steer-torque",
         type=finite_arg,
         default=0.0,
         metavar="NM",
-        help="constant steer torque T_delta [N m], positive steering right; default 0 (hands free)",
+        help="constant steer torque T_delta [N m], positive steering right, within the steer motor's "
+        "range (bikesim.model.ModelOptions.steer_torque_limit) for both sources; default 0 (hands free)",
     )
     simulate.add_argument(
-        "--duration", required=True, type=positive_arg, metavar="T", help="length of the run [s]"
+        "--duration", required=True, type=duration_arg, metavar="T", help="length of the run [s], <= 3600"
     )
     simulate.add_argument(
         "--sample",
@@ -116,8 +127,16 @@ def _sample_count(duration: float, sample: float) -> int:
 
 
 def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) -> Payload:
+    from bikesim.model import ModelOptions
     from bikesim.reference.nonlinear import Torques
     from bikesim.reference.simulate import ReferenceSimulator
+
+    limit = ModelOptions().steer_torque_limit
+    if abs(args.steer_torque) > limit:
+        raise UsageError(
+            f"argument --steer-torque: {args.steer_torque!r} N m is outside the steer motor's range "
+            f"[-{limit:g}, {limit:g}] N m (the same for both sources)"
+        )
 
     run = ReferenceSimulator(p).run(
         _initial_state(args),

@@ -83,9 +83,9 @@ def add_vehicle_command(commands: Any) -> argparse.ArgumentParser:
     sub.add_argument(
         "--speed",
         required=True,
-        type=_number("must be > 0", lambda v: v > 0.0),
+        type=_number("must be > 0 and <= 100 m/s", lambda v: 0.0 < v <= 100.0),
         metavar="V",
-        help="initial forward speed of the rear axle centre [m/s]",
+        help="initial forward speed of the rear axle centre [m/s], <= 100",
     )
     sub.add_argument(
         "--duration",
@@ -98,10 +98,10 @@ def add_vehicle_command(commands: Any) -> argparse.ArgumentParser:
     )
     sub.add_argument(
         "--timestep",
-        type=_number("must be > 0", lambda v: v > 0.0),
+        type=_number("must be in [1e-06, 0.01] s", lambda v: 1e-6 <= v <= 0.01),
         default=None,
         metavar="DT",
-        help="MuJoCo timestep [s]; default the fast mode's 0.00025",
+        help="MuJoCo timestep [s], 1e-6 to 0.01; default the fast mode's 0.00025",
     )
     sub.add_argument("--json", action="store_true", help="print JSON instead of a table")
     sub.set_defaults(handler=run_vehicle)

@@ -9,17 +9,17 @@ import math
 from typing import Any
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
 from bikesim.envs.defaults import BICYCLE, EnvDefaults
 from bikesim.envs.observations import OBSERVATION
+from bikesim.envs.options import initial_state_option, offscreen_renderer, render_size, speed_option
 from bikesim.envs.tasks import TASKS, Observation, RewardWeights, make_task, wrap_angle
 from bikesim.model import ModelOptions, names
 from bikesim.model.bicycle import FRAME_CONTYPE
-from bikesim.parameters import WhippleParameters, resolve_parameters
+from bikesim.parameters import SPEED_MAX, WhippleParameters, resolve_parameters
 from bikesim.sim.modes import check_mode
 from bikesim.sim.physics import SimulationDiverged
 from bikesim.sim.sampling import steps_per
@@ -65,8 +65,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | 1   | steer δ, wrapped to (−π, π]                    | rad   | ±π         |
     | 2   | lean rate φ̇                                    | rad/s | ±100       |
     | 3   | steer rate δ̇                                   | rad/s | ±1000      |
-    | 4   | forward speed v (rear wheel spin × r_R)        | m/s   | ±100       |
-    | 5   | speed error v − target speed                   | m/s   | ±200       |
+    | 4   | forward speed v (rear wheel spin × r_R)        | m/s   | ±200       |
+    | 5   | speed error v − target speed                   | m/s   | ±400       |
     | 6   | yaw rate ψ̇                                     | rad/s | ±100       |
     | 7   | heading error, target − ψ wrapped (0: balance) | rad   | ±π         |
     | 8   | distance to the next waypoint (path; else 0)   | m     | [0, 1e4]   |
@@ -112,9 +112,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | ``timestep``        | None        | physics timestep [s]; None = 0.005 (exact), 0.00025 (fast) |
     | ``frame_skip``      | None        | physics steps per env step; None = 20 ms / timestep (whole) |
     | ``task``            | "balance"   | "balance", "heading" or "path"                          |
-    | ``target_speed``    | 5.0         | [m/s]                                                   |
+    | ``target_speed``    | 5.0         | [m/s], 0 to 100                                         |
     | ``initial_speed``   | None        | [m/s]; None = target speed                              |
-    | ``reset_noise_scale`` | 1.0       | scale of the initial-state noise                        |
+    | ``reset_noise_scale`` | 1.0       | scale of the initial-state noise, 0 to 10               |
     | ``reward_weights``  | defaults    | dict or RewardWeights                                   |
     | ``fall_lean``       | π/4         | termination lean [rad]                                  |
     | ``render_mode``     | None        | "rgb_array" or "human"                                  |
@@ -175,13 +175,13 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {task!r}")
         if not (isinstance(frame_skip, int) and frame_skip >= 1):
             raise ValueError(f"frame_skip: must be an integer >= 1, got {frame_skip!r}")
-        for key, value in (
-            ("target_speed", target_speed),
-            ("reset_noise_scale", reset_noise_scale),
-            ("fall_lean", fall_lean),
+        for key, value, top in (
+            ("target_speed", target_speed, SPEED_MAX),
+            ("reset_noise_scale", reset_noise_scale, 10.0),
+            ("fall_lean", fall_lean, math.pi / 2),
         ):
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"{key}: must be a finite number >= 0, got {value!r}")
+            if not (isinstance(value, int | float) and math.isfinite(value) and 0 <= value <= top):
+                raise ValueError(f"{key}: must be a number in [0, {top:g}], got {value!r}")
         if not 0 < fall_lean < math.pi / 2:
             raise ValueError(f"fall_lean: must be in (0, pi/2), got {fall_lean!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -197,7 +197,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.weights = RewardWeights.from_any(reward_weights)
         self.task = make_task(task, float(target_speed), self.weights)
         self.target_speed = float(target_speed)
-        self.initial_speed = self.target_speed if initial_speed is None else float(initial_speed)
+        self.initial_speed = (
+            self.target_speed if initial_speed is None else speed_option("initial_speed", initial_speed)
+        )
         self.reset_noise_scale = float(reset_noise_scale)
         self.fall_lean = float(fall_lean)
         self._action_index = np.array(self._action_actuators())
@@ -220,7 +222,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self._last_obs = np.zeros(len(self.observation_spec))
         self.render_mode = render_mode
         self._renderer: Any = None
-        self._render_size = (width, height)
+        self._render_size = render_size(width, height)
         self._camera = camera_name
         if camera_name not in (names.TRACKING_CAMERA, names.SIDE_CAMERA):
             raise ValueError(f"camera_name: must be {names.TRACKING_CAMERA!r} or {names.SIDE_CAMERA!r}")
@@ -234,12 +236,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         rng = self.np_random
         noise = self.reset_noise_scale * rng.uniform(-1.0, 1.0, 5) * np.array([0.1, 0.02, 0.02, 0.1, 0.1])
         speed = self.initial_speed + noise[0]
-        if options and "initial_state" in options:
-            state = options["initial_state"]
-        else:
-            state = UprightState(
-                speed=speed, lean=noise[1], steer=noise[2], lean_rate=noise[3], steer_rate=noise[4]
-            )
+        state = initial_state_option(options, self.fall_lean) or UprightState(
+            speed=speed, lean=noise[1], steer=noise[2], lean_rate=noise[3], steer_rate=noise[4]
+        )
         self.sim.set_upright(state)
         obs_state = self._task_observation()
         self.task.reset(rng, obs_state)
@@ -313,10 +312,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             self._renderer.sync()
             return None
         if self._renderer is None:
-            width, height = self._render_size
-            m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
-            m.vis.global_.offheight = max(m.vis.global_.offheight, height)
-            self._renderer = mujoco.Renderer(m, height=height, width=width)
+            self._renderer = offscreen_renderer(m, *self._render_size)
         self._renderer.update_scene(d, camera=self._camera)
         return self._renderer.render()
 

@@ -15,16 +15,16 @@ import math
 Entry = tuple[str, str, float, float]
 
 #: ``bikesim/Bicycle-v0``'s observation vector, in order.  The rate and speed bounds are
-#: physical limits far outside any ridden motion (a 0.35 m wheel at 100 m/s; 100 rad/s of
-#: lean; 1000 rad/s of steer, which random steer torques on the light fork can spin past
-#: 100 rad/s), not clipping values.
+#: physical limits far outside any ridden motion (twice the fastest target speed the envs
+#: accept, ``bikesim.parameters.SPEED_MAX`` = 100 m/s; 100 rad/s of lean; 1000 rad/s of steer,
+#: which random steer torques on the light fork can spin past 100 rad/s), not clipping values.
 OBSERVATION: tuple[Entry, ...] = (
     ("lean φ", "rad", -math.pi / 2, math.pi / 2),
     ("steer δ", "rad", -math.pi, math.pi),
     ("lean rate φ̇", "rad/s", -100.0, 100.0),
     ("steer rate δ̇", "rad/s", -1000.0, 1000.0),
-    ("forward speed v", "m/s", -100.0, 100.0),
-    ("speed error v − v_target", "m/s", -200.0, 200.0),
+    ("forward speed v", "m/s", -200.0, 200.0),
+    ("speed error v − v_target", "m/s", -400.0, 400.0),
     ("yaw rate ψ̇", "rad/s", -100.0, 100.0),
     ("heading error (target − ψ), wrapped", "rad", -math.pi, math.pi),
     ("distance to the next waypoint (path task; else 0)", "m", 0.0, 1.0e4),

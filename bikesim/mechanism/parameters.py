@@ -28,12 +28,22 @@ from typing import Any
 from bikesim.measured import is_benchmark_spec, read_benchmark_file
 from bikesim.parameters import (
     CRESCENDO,
+    LENGTH_MAX,
+    MASS_RANGE,
     PRESETS,
     ParameterError,
     WhippleParameters,
     read_parameter_file,
+    real_number,
     write_parameter_file,
 )
+
+#: Upper bounds of the mechanism's fields beyond lengths (≤ ``LENGTH_MAX`` m): masses [kg],
+#: the actuator limits [N m], [N], the joint range [rad].
+MECHANISM_MAX = {
+    "m_lower": MASS_RANGE[1], "m_upper": MASS_RANGE[1], "m_platform": MASS_RANGE[1], "m_load": MASS_RANGE[1],
+    "torque_limit": 1e6, "force_limit": 1e7, "psi_range": math.pi,  # its own rule: < pi/2
+}  # fmt: skip
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -83,12 +93,13 @@ class MechanismParameters:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-                raise ParameterError(f"{f.name}: must be a finite number, got {value!r}")
+            value = real_number(f.name, getattr(self, f.name))
             if value <= 0:
                 raise ParameterError(f"{f.name}: must be > 0, got {value!r}")
-            object.__setattr__(self, f.name, float(value))
+            limit = MECHANISM_MAX.get(f.name, LENGTH_MAX)
+            if value > limit:
+                raise ParameterError(f"{f.name}: must be <= {limit:g}, got {value!r}")
+            object.__setattr__(self, f.name, value)
         if not self.L > abs(self.b - self.a) / 2:
             raise ParameterError(
                 f"L: the mechanism cannot be assembled: the branch length {self.L:g} m must exceed "

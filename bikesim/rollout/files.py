@@ -1,12 +1,18 @@
-"""Rollouts written to disk: the ``.npz``, its JSON sidecar and the video, each atomically."""
+"""Rollouts written to disk: the ``.npz``, its JSON sidecar and the video, together and atomically.
+
+Every output's place is checked before the run; the files are written to temporary files
+beside their targets and moved into place last, all or none (:func:`_atomic_files`).  The
+sidecar records the ``.npz``'s SHA-256 (``npz_sha256``), so a pair that does not belong
+together can always be told."""
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import tempfile
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -15,25 +21,74 @@ import numpy as np
 from bikesim.rollout.errors import RolloutInputError
 from bikesim.rollout.run import DEFAULT_ENV, DEFAULT_STEPS, RolloutResult, run_rollouts
 
+#: Temporary files are named ``.NAME.bikesim-PID.*`` beside their target: a run killed before
+#: it could remove them leaves files that the next run into the same directory removes.
+_TEMP_TAG = ".bikesim-"
+
+
+def _clean_stale(path: Path) -> None:
+    """Remove temporary files of ``path`` left by runs whose process no longer exists."""
+    prefix = f".{path.name}{_TEMP_TAG}"
+    for stale in path.parent.glob(f"{prefix}*"):
+        pid_text = stale.name[len(prefix) :].split(".", 1)[0]
+        if not pid_text.isdigit() or int(pid_text) == os.getpid():
+            continue
+        try:
+            os.kill(int(pid_text), 0)
+        except ProcessLookupError:
+            with contextlib.suppress(OSError):
+                stale.unlink()
+        except OSError:  # the process exists (another user's): leave its files alone
+            continue
+
 
 @contextlib.contextmanager
-def _atomic_files(paths: Sequence[Path]) -> Iterator[dict[Path, Path]]:
-    """Temporary files beside ``paths``, moved onto them (``os.replace``) if the block
-    succeeds and removed if it does not."""
+def _atomic_files(
+    paths: Sequence[Path], cancelled: Callable[[], bool] | None = None
+) -> Iterator[dict[Path, Path]]:
+    """Temporary files beside ``paths``, moved onto them (``os.replace``) if the block succeeds
+    and removed if it does not.  The moves come last, in order, after every output was checked
+    (:func:`_check_output`) and written; should one of them fail, the ones already made are
+    undone (the earlier files restored), so the outputs change together or not at all."""
     temps: dict[Path, Path] = {}
+    backups: dict[Path, Path] = {}
     try:
         umask = os.umask(0)
         os.umask(umask)
         for path in paths:
-            fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{path.suffix}")
+            _clean_stale(path)
+            prefix = f".{path.name}{_TEMP_TAG}{os.getpid()}."
+            fd, name = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=f".tmp{path.suffix}")
             os.close(fd)
             os.chmod(name, 0o666 & ~umask)
             temps[path] = Path(name)
         yield temps
-        for path in paths:
-            os.replace(temps[path], path)
+        if cancelled is not None and cancelled():  # a termination the run could not see
+            raise KeyboardInterrupt
+        for path in paths:  # keep the files being replaced until all moves are made
+            if path.exists():
+                fd, name = tempfile.mkstemp(
+                    dir=path.parent, prefix=f".{path.name}{_TEMP_TAG}{os.getpid()}.old."
+                )
+                os.close(fd)
+                os.replace(path, name)
+                backups[path] = Path(name)
+        done: list[Path] = []
+        try:
+            for path in paths:
+                os.replace(temps[path], path)
+                done.append(path)
+        except BaseException:
+            for path in done:
+                with contextlib.suppress(OSError):
+                    path.unlink()
+            for path, backup in backups.items():
+                with contextlib.suppress(OSError):
+                    os.replace(backup, path)
+            backups.clear()
+            raise
     finally:
-        for temp in temps.values():
+        for temp in [*temps.values(), *backups.values()]:
             with contextlib.suppress(FileNotFoundError):
                 temp.unlink()
 
@@ -53,11 +108,18 @@ def _write_json(path: Path, payload: Mapping[str, Any]) -> None:
         os.fsync(f.fileno())
 
 
-def _check_output(path: Path, suffix: str, option: str) -> None:
-    if path.suffix.lower() != suffix:
+def _check_output(path: Path, suffix: str | None, option: str) -> None:
+    """``path`` can be written: the suffix, a directory to put it in that we may write, and no
+    directory in its place — checked for every output before anything runs."""
+    if suffix is not None and path.suffix.lower() != suffix:
         raise RolloutInputError(f"must end in {suffix}, got {str(path)!r}", option)
-    if not path.parent.is_dir():
-        raise RolloutInputError(f"directory {str(path.parent)!r} does not exist", option)
+    parent = path.parent
+    if parent.exists() and not parent.is_dir():
+        raise RolloutInputError(f"{str(parent)!r} is a file, not a directory", option)
+    if not parent.is_dir():
+        raise RolloutInputError(f"directory {str(parent)!r} does not exist", option)
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise RolloutInputError(f"directory {str(parent)!r} is not writable", option)
     if path.is_dir():
         raise RolloutInputError(f"{str(path)!r} is a directory", option)
 
@@ -74,19 +136,22 @@ def write_rollouts(
     batch: bool = True,
     video: str | Path | None = None,
     progress: bool = False,
+    cancelled: Callable[[], bool] | None = None,
 ) -> RolloutResult:
     """:func:`run_rollouts`, written to ``out`` (``.npz``), ``out.with_suffix(".json")`` and
-    ``video`` (``.mp4``), each atomically: nothing is written unless the whole run succeeds."""
+    ``video`` (``.mp4``), together: nothing is written unless the whole run succeeds (and
+    ``cancelled()``, if given, is false when it ends: a signal handler's flag)."""
     out = Path(out)
     _check_output(out, ".npz", "out")
     video_path = None if video is None else Path(video)
     targets = [out, out.with_suffix(".json")]
+    _check_output(targets[1], None, "out")  # the sidecar's place, before anything runs
     if video_path is not None:
         _check_output(video_path, ".mp4", "video")
         if video_path.resolve() in {t.resolve() for t in targets}:
             raise RolloutInputError(f"{str(video_path)!r} is also a data file", "video")
         targets.insert(0, video_path)
-    with _atomic_files(targets) as temps:
+    with _atomic_files(targets, cancelled) as temps:
         result = run_rollouts(
             env_id,
             env_kwargs,
@@ -102,5 +167,6 @@ def write_rollouts(
         if video_path is not None:
             result.metadata["video"]["file"] = video_path.name
         _write_npz(temps[out], result.arrays)
+        result.metadata["npz_sha256"] = hashlib.sha256(temps[out].read_bytes()).hexdigest()
         _write_json(temps[targets[-1]], result.metadata)
     return result

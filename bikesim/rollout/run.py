@@ -129,7 +129,9 @@ def run_rollouts(
                     f"--video: cannot render (MUJOCO_GL={os.environ.get('MUJOCO_GL', '')!r}; headless "
                     f"rendering needs MUJOCO_GL=egl or osmesa): {type(exc).__name__}: {exc}"
                 ) from None
-            writer = VideoWriter(Path(video), int(env.metadata["render_fps"]))
+            writer = VideoWriter(
+                Path(video), int(env.metadata["render_fps"]), frames=steps + 1, progress=progress
+            )
         seeds = [seed + i for i in range(episodes)]
         recorder = Recorder(episodes, steps, obs_dim, nu)
         bar = progress_bar(episodes * steps, progress)

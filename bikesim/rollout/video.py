@@ -35,18 +35,34 @@ def progress_bar(total: int, enabled: bool) -> Any:
 
 
 class VideoWriter:
-    """Frames of episode 0 streamed to an mp4 with imageio (the ``video`` extra)."""
+    """Frames of episode 0 streamed to an mp4 with imageio (the ``video`` extra).
 
-    def __init__(self, path: Path, fps: int) -> None:
+    Rendering dominates a rollout with video: with software OpenGL (EGL or OSMesa on a machine
+    without a GPU) a frame takes 70–90 ms at any size from 160 × 120 to 640 × 480, against
+    ≈ 0.2 ms for the env step it shows.  So the frames get their own progress bar (``frames``
+    expected, on stderr), whose estimate is the video's: the steps' bar cannot know it."""
+
+    def __init__(self, path: Path, fps: int, frames: int | None = None, progress: bool = False) -> None:
         imageio = import_imageio()
         self.path, self.fps, self.frames = path, fps, 0
         self._writer = imageio.get_writer(str(path), format="FFMPEG", fps=fps, ffmpeg_log_level="error")
+        self._bar: Any = _NoBar()
+        if progress and frames is not None:
+            try:
+                from tqdm import tqdm
+
+                self._bar = tqdm(total=frames, unit="frame", file=sys.stderr, desc="bikesim rollout video",
+                                 position=1, leave=False, dynamic_ncols=True)  # fmt: skip
+            except ImportError:
+                pass
 
     def add(self, env: gym.Env) -> None:
         self._writer.append_data(np.asarray(env.render()))
         self.frames += 1
+        self._bar.update(1)
 
     def close(self) -> None:
+        self._bar.close()
         self._writer.close()
 
 

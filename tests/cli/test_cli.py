@@ -199,24 +199,25 @@ def test_eig_mujoco_exact_matches_reference(capsys: pytest.CaptureFixture[str]) 
     argv = ["eig", "--params", "benchmark", "--source", "mujoco", "--mode", "exact", "--speeds", "3,5"]
     data = run_json(capsys, argv)
     assert set(data) == {"source", "mode", "method", "speeds", "eigenvalues"}
-    assert (data["source"], data["mode"], data["method"]) == ("mujoco", "exact", "continuous")
+    assert (data["source"], data["mode"], data["method"]) == ("mujoco", "exact", "step")
     assert data["speeds"] == [3.0, 5.0]
     values = as_complex(data["eigenvalues"])
     assert values.shape == (2, 4)
-    # The MuJoCo model, identified by finite differences, against the formulas of the paper.
-    assert_close_relative(values, eigenvalues(BENCHMARK, [3.0, 5.0]), rtol=1e-6)
+    # The MuJoCo model, identified by finite differences, against the formulas of the paper
+    # (measured: 9.9e-10 at the default timestep, README's validation table).
+    assert_close_relative(values, eigenvalues(BENCHMARK, [3.0, 5.0]), rtol=1e-8)
 
 
-def test_eig_mujoco_defaults_fast_continuous(capsys: pytest.CaptureFixture[str]) -> None:
+def test_eig_mujoco_defaults_fast_step(capsys: pytest.CaptureFixture[str]) -> None:
     data = run_json(capsys, ["eig", "--params", "benchmark", "--source", "mujoco", "--speeds", "5"])
-    assert (data["mode"], data["method"]) == ("fast", "continuous")
+    assert (data["mode"], data["method"]) == ("fast", "step")  # the one default, as in table
     values = as_complex(data["eigenvalues"])
     assert values.shape == (1, 4)
     # Sorted by real, then imaginary part.
     keys = [(z.real, z.imag) for z in values[0]]
     assert keys == sorted(keys)
-    # The soft contacts are close to, not equal to, the knife edge.
-    assert_close_relative(values, eigenvalues(BENCHMARK, [5.0]), rtol=2e-2)
+    # The soft contacts are close to, not equal to, the knife edge (measured 1.1e-3 at 5 m/s).
+    assert_close_relative(values, eigenvalues(BENCHMARK, [5.0]), rtol=3e-3)
 
 
 def test_eig_text_has_one_row_per_speed(capsys: pytest.CaptureFixture[str]) -> None:
@@ -527,7 +528,8 @@ def test_compare_json_stub_nan_is_null_and_failure_exits_1(
     status = main(["compare", "--params", "benchmark", "--json"])
     out, err = capsys.readouterr()
     assert status == 1
-    assert err == ""  # quiet with --json, even on failure
+    # With --json too, stderr carries only the progress lines (issue #13: progress on long runs).
+    assert all(line.startswith("bikesim compare: ") for line in err.splitlines()) and err
     data = json.loads(out)
     assert set(data) == {"rows", "passed"} and data["passed"] is False
     assert [row["mode"] for row in data["rows"]] == ["fast", "fast", "exact", "exact"]
@@ -535,7 +537,8 @@ def test_compare_json_stub_nan_is_null_and_failure_exits_1(
     assert data["rows"][0]["mujoco"] is None and data["rows"][0]["reference"] is None
     assert [row["pass"] for row in data["rows"]] == [True, False, True, True]
     monkeypatch.setattr(bikesim.validation.regression, "regression_report", _fake_report(fail=False))
-    data = run_json(capsys, ["compare", "--params", "benchmark", "--mode", "exact"])
+    assert main(["compare", "--params", "benchmark", "--mode", "exact", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
     assert data["passed"] is True and [row["mode"] for row in data["rows"]] == ["exact", "exact"]
 
 
@@ -565,7 +568,8 @@ def test_compare_text_stub(capsys: pytest.CaptureFixture[str], monkeypatch: pyte
 @pytest.mark.slow
 def test_compare_exact_json(capsys: pytest.CaptureFixture[str]) -> None:
     # The full exact-mode regression (~10 s): eigenvalues, critical speeds, four runs, four turns.
-    data = run_json(capsys, ["compare", "--params", "benchmark", "--mode", "exact"])
+    assert main(["compare", "--params", "benchmark", "--mode", "exact", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
     assert set(data) == {"rows", "passed"}
     assert data["passed"] is True
     rows = data["rows"]

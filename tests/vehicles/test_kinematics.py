@@ -266,7 +266,8 @@ def test_bicycle_centre_is_contact_path_centre(solver: SteadyTurnSolver, lean: f
     centre = kin.instant_centre(wheels)
     assert centre.point is not None
     radius = float(np.linalg.norm(centre.point))
-    assert centre.residual < 1e-9 * radius  # two non-parallel lines always meet
+    # The rear contact is the local origin: the IRC's distance from it is the rear contact's radius.
+    assert radius == pytest.approx(solver.solve(lean=lean, speed=speed).radius_rear, rel=1e-9)
     np.testing.assert_allclose(centre.point, rear_centre, rtol=0, atol=1e-9 * radius)
     np.testing.assert_allclose(centre.point, front_centre, rtol=0, atol=1e-9 * radius)
     # A lean to the right turns right: the centre is on the right (y > 0).

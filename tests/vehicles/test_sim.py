@@ -53,7 +53,8 @@ def test_measured_centre_matches_the_closed_form(kind: str) -> None:
     assert m.centre_error <= 0.005
     assert m.centre_measured is not None and m.centre_closed_form is not None
     lag = SPEED * m.timestep
-    assert m.centre_measured[0] - m.centre_closed_form[0] == pytest.approx(lag, rel=0.2)
+    # Measured: 0.951 of v dt for every vehicle (scripts/validate_vehicles.py).
+    assert m.centre_measured[0] - m.centre_closed_form[0] == pytest.approx(lag, rel=0.06)
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -68,7 +69,7 @@ def test_ackermann_slip_is_the_friction_lag(kind: str) -> None:
     for w, slip in zip(p.wheels(m.steer_measured), m.slip_speeds, strict=True):
         radius = math.dist((w.x, w.y), m.centre_closed_form)
         creep = yaw_rate**2 * radius * m.timestep  # (v_w² / R_w) dt, v_w = ψ̇ R_w
-        assert slip == pytest.approx(creep, rel=0.25), w.name
+        assert slip == pytest.approx(creep, rel=0.12), w.name  # measured: 0.89–1.02 of it
 
 
 def test_wheel_speeds_meet_the_differential_requirement() -> None:

@@ -103,49 +103,85 @@ def _mujoco_library() -> Path:
     return libs[0]
 
 
-def library_path() -> Path:
-    """Path of the compiled callback library, building it if needed."""
+def _target() -> Path:
     lib = _mujoco_library()
-    include = lib.parent / "include"
-    source = SOURCE.read_bytes()
-    key = hashlib.sha256(source + mujoco.__version__.encode() + str(lib).encode()).hexdigest()[:16]
-    target = _cache_dir() / f"callback-{key}{sysconfig.get_config_var('SHLIB_SUFFIX') or '.so'}"
-    if target.exists():
-        return target
+    key = hashlib.sha256(SOURCE.read_bytes() + mujoco.__version__.encode() + str(lib).encode()).hexdigest()[
+        :16
+    ]
+    return _cache_dir() / f"callback-{key}{sysconfig.get_config_var('SHLIB_SUFFIX') or '.so'}"
+
+
+def _compile(target: Path) -> None:
+    """Compile ``callback.c`` into ``target`` (atomically); failures name their stage."""
+    lib = _mujoco_library()
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
-        raise NativeBuildError("the exact contact mode needs a C compiler (cc or $CC) to build its callback")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
+        raise NativeBuildError(
+            "compile: the exact contact mode and the unmanned bicycle's tilt torque need a C compiler "
+            "(cc, gcc or $CC) to build their native callback; none was found"
+        )
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp_dir = tempfile.TemporaryDirectory(dir=target.parent)
+    except OSError as exc:
+        raise NativeBuildError(
+            f"cache: cannot write the native callback's cache folder {str(target.parent)!r} "
+            f"({exc.strerror or exc}); set BIKESIM_CACHE_DIR to a writable folder"
+        ) from None
+    with tmp_dir as tmp:
         out = Path(tmp) / target.name
-        cmd = [
-            compiler,
-            "-O2",
-            "-shared",
-            "-fPIC",
-            "-I",
-            str(include),
-            str(SOURCE),
-            "-o",
-            str(out),
-            str(lib),
-            f"-Wl,-rpath,{lib.parent}",
-            "-lm",
-        ]
-        result = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        if result.returncode != 0:
-            raise NativeBuildError(f"compiling {SOURCE.name} failed:\n{result.stderr.strip()}")
+        include = str(lib.parent / "include")
+        cmd = [compiler, "-O2", "-shared", "-fPIC", "-I", include, str(SOURCE), "-o", str(out),
+               str(lib), f"-Wl,-rpath,{lib.parent}", "-lm"]  # fmt: skip
+        try:
+            result = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        except OSError as exc:
+            raise NativeBuildError(
+                f"compile: cannot run the C compiler {compiler!r}: {exc.strerror or exc}"
+            ) from None
+        if result.returncode != 0 or not out.exists():
+            said = (
+                " | ".join(line for line in result.stderr.strip().splitlines() if line.strip())
+                or "no message"
+            )
+            command = " ".join(cmd)
+            raise NativeBuildError(
+                f"compile: `{command}` exited with status {result.returncode}; it said: {said}"
+            )
         os.replace(out, target)  # atomic: concurrent builders never see a partial file
+
+
+def library_path() -> Path:
+    """Path of the compiled callback library, building it if it is not cached."""
+    target = _target()
+    if not target.exists():
+        _compile(target)
     return target
 
 
 @cache
 def native_callback() -> Any:
-    """The C ``mjcb_control`` function (loaded once per process)."""
+    """The C ``mjcb_control`` function (loaded once per process).  A cached library that does
+    not load (corrupt, truncated, built for another platform) is rebuilt once; failures name
+    their stage (cache, compile or load)."""
+    path = library_path()
     try:
-        lib = ctypes.CDLL(str(library_path()))
-    except OSError as exc:
-        raise NativeBuildError(f"loading the native callback failed: {exc}") from None
+        lib = ctypes.CDLL(str(path))
+    except OSError:
+        try:
+            path.unlink()
+        except OSError as exc:
+            raise NativeBuildError(
+                f"cache: the cached native callback {str(path)!r} does not load and cannot be removed "
+                f"({exc.strerror or exc}); set BIKESIM_CACHE_DIR to a writable folder"
+            ) from None
+        _compile(path)
+        try:
+            lib = ctypes.CDLL(str(path))
+        except OSError as exc:
+            raise NativeBuildError(
+                f"load: the freshly built native callback {str(path)!r} does not load: {exc}"
+            ) from None
     return getattr(lib, CALLBACK)
 
 

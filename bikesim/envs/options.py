@@ -1,0 +1,97 @@
+"""What the environments accept beyond their constructor arguments, checked: ``reset``'s
+options, the render size, and an offscreen renderer that says how to get one when the GL
+backend is missing."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from collections.abc import Mapping
+from typing import Any
+
+from bikesim.parameters import SPEED_MAX
+from bikesim.states import UprightState
+
+#: The keys of ``env.reset(options=...)`` (the unmanned bicycle's reset reads the same).
+RESET_OPTIONS = ("initial_state",)
+#: Largest initial lean and steer rate [rad/s] an ``initial_state`` may have (the observation bounds).
+MAX_INITIAL_RATE = 100.0
+
+
+def initial_state_option(options: Mapping[str, Any] | None, fall_lean: float) -> UprightState | None:
+    """The ``initial_state`` of ``reset``'s options (an :class:`~bikesim.states.UprightState` or a
+    dict of its fields), checked; None when not given.  Unknown keys, a state of another type,
+    a non-finite field, a speed outside [0, 100] m/s, a lean past the fall lean or a rate beyond
+    ±100 rad/s are a ``ValueError`` naming the key."""
+    if options is None:
+        return None
+    if not isinstance(options, Mapping):
+        raise ValueError(f"options: must be a dict, got {type(options).__name__}")
+    unknown = sorted(str(k) for k in options if k not in RESET_OPTIONS)
+    if unknown:
+        raise ValueError(f"options: unknown key {unknown[0]!r}; the keys are {', '.join(RESET_OPTIONS)}")
+    if "initial_state" not in options:
+        return None
+    state = options["initial_state"]
+    if isinstance(state, Mapping):
+        names = [f.name for f in dataclasses.fields(UprightState)]
+        extra = sorted(str(k) for k in state if k not in names)
+        if extra:
+            raise ValueError(
+                f"options['initial_state']: unknown field {extra[0]!r}; the fields are {', '.join(names)}"
+            )
+        state = UprightState(**state)
+    if not isinstance(state, UprightState):
+        raise ValueError(
+            f"options['initial_state']: must be an UprightState or a dict, got {type(state).__name__}"
+        )
+    for f in dataclasses.fields(state):
+        value = getattr(state, f.name)
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise ValueError(f"options['initial_state'].{f.name}: must be a finite number, got {value!r}")
+    if not 0.0 <= state.speed <= SPEED_MAX:
+        raise ValueError(
+            f"options['initial_state'].speed: must be in [0, {SPEED_MAX:g}] m/s, got {state.speed!r}"
+        )
+    if not abs(state.lean) < fall_lean:
+        raise ValueError(f"options['initial_state'].lean: must satisfy |lean| < fall_lean = {fall_lean:g}")
+    for name in ("lean_rate", "steer_rate"):
+        if abs(getattr(state, name)) > MAX_INITIAL_RATE:
+            raise ValueError(
+                f"options['initial_state'].{name}: must satisfy |{name}| <= {MAX_INITIAL_RATE:g} rad/s"
+            )
+    return state
+
+
+def speed_option(name: str, value: object) -> float:
+    """A speed argument [m/s]: a finite number in [0, 100]."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= SPEED_MAX:
+        raise ValueError(f"{name}: must be a number in [0, {SPEED_MAX:g}] m/s, got {value!r}")
+    return float(value)
+
+
+def render_size(width: object, height: object) -> tuple[int, int]:
+    """(width, height) [px], each an integer in [1, 8192]."""
+    for name, value in (("width", width), ("height", height)):
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 8192:
+            raise ValueError(f"{name}: must be an integer in [1, 8192] pixels, got {value!r}")
+    return int(width), int(height)  # type: ignore[call-overload]
+
+
+def offscreen_renderer(model: Any, width: int, height: int) -> Any:
+    """``mujoco.Renderer`` of ``width`` × ``height``; a ``RuntimeError`` saying which GL backend
+    failed and how to choose one when it cannot be made."""
+    import mujoco
+
+    model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
+    model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+    try:
+        return mujoco.Renderer(model, height=height, width=width)
+    except Exception as exc:
+        backend = os.environ.get("MUJOCO_GL", "(unset: the platform's default)")
+        raise RuntimeError(
+            f"cannot render offscreen with MUJOCO_GL={backend}: {type(exc).__name__}: {exc}; headless "
+            "machines need MUJOCO_GL=egl (Debian: libegl1) or MUJOCO_GL=osmesa (libosmesa6), set before "
+            "mujoco is imported"
+        ) from None

@@ -1,0 +1,58 @@
+"""The native callback's build: each failure names its stage (cache, compile, load) with the
+command and what the compiler said; a corrupt cached library is rebuilt."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from bikesim.sim.native import NativeBuildError, build
+
+needs_cc = pytest.mark.skipif(
+    shutil.which("cc") is None and shutil.which("gcc") is None, reason="no C compiler"
+)
+
+
+def test_missing_compiler_is_a_compile_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("BIKESIM_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
+    with pytest.raises(NativeBuildError, match=r"^compile: cannot run the C compiler .*no-such-compiler"):
+        build.library_path()
+
+
+def test_failing_compiler_shows_the_command_and_its_status(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    false = shutil.which("false")
+    if false is None:
+        pytest.skip("no `false` program")
+    monkeypatch.setenv("BIKESIM_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("CC", false)
+    with pytest.raises(
+        NativeBuildError, match=r"^compile: `.*false -O2 .*callback\.c.*` exited with status 1"
+    ):
+        build.library_path()
+    assert not list(tmp_path.glob("callback-*"))  # nothing half-built left in the cache
+
+
+def test_cache_folder_that_is_a_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    blocker = tmp_path / "cache"
+    blocker.write_text("")
+    monkeypatch.setenv("BIKESIM_CACHE_DIR", str(blocker))
+    with pytest.raises(
+        NativeBuildError, match=r"^cache: cannot write .*set BIKESIM_CACHE_DIR to a writable folder"
+    ):
+        build.library_path()
+
+
+@needs_cc
+def test_corrupt_cached_library_is_rebuilt(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("BIKESIM_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("CC", raising=False)
+    path = build.library_path()
+    path.write_bytes(b"not a shared library")
+    callback = build.native_callback.__wrapped__()  # uncached: load, fail, rebuild, load
+    assert callback is not None
+    assert path.read_bytes()[:4] == b"\x7fELF" or path.stat().st_size > 1000
