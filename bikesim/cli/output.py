@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -131,3 +132,28 @@ def source_label(source: str, mode: str, method: str) -> str:
 
 def value_label(x: object) -> str:
     return "-" if x is None else f"{x:.10g}"
+
+
+class TimeProgress:
+    """A progress bar over simulated time on stderr that appears only once a run has taken 5 s
+    (tqdm's ``delay``), so short runs and JSON output stay clean; a no-op without tqdm."""
+
+    def __init__(self, total: float, label: str) -> None:
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            self._bar = None
+            return
+        self._bar = tqdm(total=round(total, 6), unit="s", file=sys.stderr, desc=label, delay=5.0,
+                         dynamic_ncols=True, bar_format="{desc}: {percentage:3.0f}% {n:.3g}/{total:.3g} s "
+                         "[{elapsed}<{remaining}]")  # fmt: skip
+        self._done = 0.0
+
+    def to(self, t: float) -> None:
+        if self._bar is not None and t > self._done:
+            self._bar.update(t - self._done)
+            self._done = t
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()

@@ -23,7 +23,7 @@ from bikesim.cli.args import (
     speed_arg,
     steer_arg,
 )
-from bikesim.cli.output import Payload, dumps, json_float, render_table
+from bikesim.cli.output import Payload, TimeProgress, dumps, json_float, render_table
 from bikesim.parameters import ParameterError, WhippleParameters
 from bikesim.states import UprightState
 
@@ -138,13 +138,18 @@ def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) 
             f"[-{limit:g}, {limit:g}] N m (the same for both sources)"
         )
 
-    run = ReferenceSimulator(p).run(
-        _initial_state(args),
-        n * args.sample,
-        sample=args.sample,
-        torques=Torques(steer=args.steer_torque),
-        fall_lean=math.radians(FALL_LEAN_DEG),
-    )
+    bar = TimeProgress(n * args.sample, "bikesim simulate (reference)")
+    try:
+        run = ReferenceSimulator(p).run(
+            _initial_state(args),
+            n * args.sample,
+            sample=args.sample,
+            torques=Torques(steer=args.steer_torque),
+            fall_lean=math.radians(FALL_LEAN_DEG),
+            progress=bar.to,
+        )
+    finally:
+        bar.close()
     series = {"t": run.t, "lean": run.lean, "steer": run.steer, "yaw": run.yaw, "speed": run.speed,
               "energy": run.energy}  # fmt: skip
     payload: Payload = {key: [json_float(x) for x in values] for key, values in series.items()}
@@ -174,7 +179,13 @@ def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, 
         )
     sim.set_upright(_initial_state(args))  # resets the controls: set the steer torque after it
     sim.data.ctrl[motor.id] = args.steer_torque
-    run = sim.run(None, n * sample, sample, fall_lean=math.radians(FALL_LEAN_DEG))
+    bar = TimeProgress(n * sample, f"bikesim simulate (MuJoCo {mode})")
+    try:
+        run = sim.run(
+            None, n * sample, sample, fall_lean=math.radians(FALL_LEAN_DEG), control=lambda s, t: bar.to(t)
+        )
+    finally:
+        bar.close()
     series = {"t": run.t, "lean": run.lean, "steer": run.steer, "yaw": run.yaw, "speed": run.speed,
               "energy": run.energy}  # fmt: skip
     payload: Payload = {key: [json_float(x) for x in values] for key, values in series.items()}

@@ -124,13 +124,22 @@ class ReferenceSimulator:
         sample: float = 0.01,
         torques: Torques | None = None,
         fall_lean: float = math.radians(45.0),
+        progress: Callable[[float], None] | None = None,
     ) -> Trajectory:
-        """Integrate from ``initial`` for ``duration`` s; stop when |φ| reaches ``fall_lean``."""
+        """Integrate from ``initial`` for ``duration`` s; stop when |φ| reaches ``fall_lean``.
+        ``progress(t)``, if given, is called with the integrator's time as it advances."""
         t = torques or Torques()
         x0 = self.initial(initial)
         self._theta = 0.0
         self.evaluations = 0
-        f = self.rhs(t)
+        rhs = self.rhs(t)
+        if progress is None:
+            f = rhs
+        else:
+
+            def f(time: float, x: FloatArray) -> FloatArray:
+                progress(time)
+                return rhs(time, x)
 
         def fallen(_t: float, x: FloatArray) -> float:
             return fall_lean - abs(x[list(INDEPENDENT_COORDINATES).index(PHI)])

@@ -155,8 +155,8 @@ def test_sigterm_leaves_no_temporary_file(tmp_path: Path) -> None:
     out = tmp_path / "long.npz"
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "bikesim", "rollout", "--episodes", "50", "--steps", "500", "--no-batch",
-         "--out", str(out)],
+        [sys.executable, "-m", "bikesim", "rollout", "--mode", "fast", "--episodes", "50", "--steps", "500",
+         "--no-batch", "--out", str(out)],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, text=True,
     )  # fmt: skip
     deadline = time.monotonic() + 60

@@ -143,7 +143,7 @@ def test_json_sidecar(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
 def test_json_summary_on_stdout(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "s.npz"
     status, stdout, err = run_cli(capsys, ["--episodes", "2", "--steps", "5", "--out", str(out), "--json"])
-    assert status == 0 and err == ""  # no progress bar with --json
+    assert status == 0 and err == "", err  # no progress bar with --json
     summary = json.loads(stdout)
     assert summary["episodes"] == 2 and summary["steps"] == 5 and summary["mean_length"] == 5.0
     assert summary["files"] == [str(out), str(out.with_suffix(".json"))]
@@ -385,7 +385,7 @@ def test_progress_bar_without_tqdm(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_progress_bar_on_stderr(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     pytest.importorskip("tqdm")
     status, _, err = run_cli(capsys, ["--episodes", "1", "--steps", "5", "--out", str(tmp_path / "p.npz")])
-    assert status == 0 and "5/5" in err
+    assert status == 0 and "5/5" in err, err
 
 
 # -- bad input --------------------------------------------------------------------------------
@@ -461,7 +461,7 @@ def test_unreadable_policy_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFi
     status, _, err = run_cli(
         capsys, ["--policy", str(policy), "--steps", "5", "--out", str(tmp_path / "o.npz")]
     )
-    assert status == 2 and "is not a readable .npz file" in err
+    assert status == 2 and "is not a readable .npz file" in err, err
 
 
 def test_api_rejects_bad_counts() -> None:
