@@ -98,7 +98,6 @@ def test_fast_mode_critical_speeds() -> None:
     assert capsize == pytest.approx(ref_capsize, rel=5e-3)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("mode", ["fast", "exact"])
 def test_fine_speed_grid(mode: str) -> None:
     speeds = np.arange(0.5, 10.001, 0.05)
@@ -107,7 +106,6 @@ def test_fine_speed_grid(mode: str) -> None:
     assert max_eigenvalue_error(identified, eigenvalues(BENCHMARK, speeds)) < tol
 
 
-@pytest.mark.slow
 def test_fine_speed_grid_non_benchmark(heavy_front: WhippleParameters) -> None:
     speeds = np.arange(0.5, 10.001, 0.05)
     identified = identified_eigenvalues(heavy_front, speeds, mode="exact", method="continuous")

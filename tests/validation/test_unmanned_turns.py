@@ -26,7 +26,6 @@ def test_exact_mode_holds_the_turn_with_the_platform_shifted_and_turned() -> Non
     assert got.radius == pytest.approx(turn.radius_rear, rel=TURN_TOLERANCES["relative"]["exact"])
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("mode", ["exact", "fast"])
 def test_regression_rows_pass(mode: str) -> None:
     rows = unmanned_turn_rows(CRESCENDO, MECH, mode)

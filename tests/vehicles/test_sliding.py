@@ -190,7 +190,6 @@ def test_bad_inputs_are_named() -> None:
         sliding_sim.simulate(P, np.array([1.0, 0.0]), 1.0, 0.0)
 
 
-@pytest.mark.slow
 def test_mujoco_onset_script_quick(tmp_path: Path) -> None:
     """The MuJoCo comparison (scripts/sliding_onset.py --quick): the same axle slides first,
     at the closed-form lateral acceleration within the issue's 2 %."""
