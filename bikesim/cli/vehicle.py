@@ -29,6 +29,7 @@ import json
 import math
 from typing import Any
 
+from bikesim.cli.args import UsageError
 from bikesim.parameters import ParameterError
 from bikesim.vehicles.parameters import KINDS, STEERING_MODES, VEHICLE_PRESETS
 
@@ -184,6 +185,18 @@ def _render(rows: list[list[str]]) -> str:
 
 def run_vehicle(args: argparse.Namespace) -> str:
     """Handler of ``bikesim vehicle``: the output text (a table, or JSON with ``--json``)."""
+    from bikesim.vehicles.model import VehicleOptions  # imports mujoco: only when run
+
+    default = VehicleOptions().timestep
+    timestep = default if args.timestep is None else args.timestep
+    steps = (args.duration + WINDOW) / timestep
+    most = (MAX_DURATION + WINDOW) / default
+    if steps > most * (1 + 1e-9):
+        raise UsageError(
+            f"argument --timestep: --duration {args.duration:g} s at --timestep {timestep:g} s is "
+            f"{steps:.3g} steps, more than the {most:.3g} of the longest default run (about 10 s of "
+            "wall-clock time)"
+        )
     payload = vehicle_payload(args.kind, args.steering, args.steer, args.speed, args.duration, args.timestep)
     if args.json:
         return json.dumps(payload, indent=2, allow_nan=False) + "\n"

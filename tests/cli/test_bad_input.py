@@ -94,6 +94,22 @@ SIM = ["simulate", *B, "--speed", "5"]
         ),
         (["rollout", "--target-speed", "1e9", "--out", "x.npz"], ("--target-speed", "<= 100")),
         (
+            [
+                "vehicle",
+                "--kind",
+                "car",
+                "--steer",
+                "5",
+                "--speed",
+                "2",
+                "--timestep",
+                "1e-6",
+                "--duration",
+                "100",
+            ],
+            ("--timestep", "more than the 4e+05"),
+        ),
+        (
             [*SIM, "--source", "reference", "--steer-torque", "1e9", "--duration", "1"],
             ("steer motor's range",),
         ),
