@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+import threading
+import time
 
 from bikesim.cli.args import NamedParameters, add_command, add_mode_option
 from bikesim.cli.output import CommandResult, dumps, json_value, render_table, value_label
@@ -31,6 +33,36 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
     )
 
 
+class Heartbeat:
+    """Stage messages on stderr, and every ``every`` s within a long stage a line saying it is
+    still running (the unmanned bicycle's reference rides take tens of seconds each)."""
+
+    def __init__(self, every: float = 10.0) -> None:
+        self.every, self._stage, self._started = every, "", 0.0
+        self._timer: threading.Timer | None = None
+
+    def stage(self, text: str) -> None:
+        self.stop()
+        self._stage, self._started = text, time.monotonic()
+        print(f"{PROG} compare: {text}", file=sys.stderr, flush=True)
+        self._arm()
+
+    def _arm(self) -> None:
+        self._timer = threading.Timer(self.every, self._beat)
+        self._timer.daemon = True
+        self._timer.start()
+
+    def _beat(self) -> None:
+        elapsed = time.monotonic() - self._started
+        print(f"{PROG} compare: {self._stage} (still running, {elapsed:.0f} s)", file=sys.stderr, flush=True)
+        self._arm()
+
+    def stop(self) -> None:
+        if self._timer is not None:
+            self._timer.cancel()
+            self._timer = None
+
+
 def _cmd_compare(args: argparse.Namespace) -> CommandResult:
     from bikesim.validation.regression import regression_report  # imports mujoco: only when needed
     from bikesim.validation.unmanned import unmanned_regression_report
@@ -38,15 +70,19 @@ def _cmd_compare(args: argparse.Namespace) -> CommandResult:
     named: NamedParameters = args.params
     modes: tuple[str, ...] = (args.mode,) if args.mode else MODES
     report: list[tuple[str, list[dict[str, object]]]] = []
+    heartbeat = Heartbeat()
     for mode in modes:
 
         def progress(message: str, mode: str = mode) -> None:  # on stderr, JSON mode included
-            print(f"{PROG} compare: {mode} mode: {message}", file=sys.stderr, flush=True)
+            heartbeat.stage(f"{mode} mode: {message}")
 
-        if named.mechanism is None:
-            computed = regression_report(named.params, mode, progress=progress)
-        else:
-            computed = unmanned_regression_report(named.params, named.mechanism, mode, progress=progress)
+        try:
+            if named.mechanism is None:
+                computed = regression_report(named.params, mode, progress=progress)
+            else:
+                computed = unmanned_regression_report(named.params, named.mechanism, mode, progress=progress)
+        finally:
+            heartbeat.stop()
         report.append(
             (
                 mode,

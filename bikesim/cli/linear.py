@@ -25,6 +25,7 @@ from bikesim.cli.output import (
     CommandResult,
     ComplexArray,
     Payload,
+    Progress,
     align_decimal,
     complex_cells,
     crit_label,
@@ -108,9 +109,18 @@ def _eigenvalues(
 ) -> ComplexArray:
     if source == "reference":
         return eigenvalues(p, speeds)
-    from bikesim.validation.identify import identified_eigenvalues  # imports mujoco: only when needed
+    from bikesim.validation.identify import Identifier  # imports mujoco: only when needed
 
-    return identified_eigenvalues(p, list(speeds), mode=mode, method=method)
+    ident = Identifier(p, mode=mode, method=method)  # as identified_eigenvalues, with progress
+    bar = Progress(len(speeds), f"bikesim: MuJoCo {mode} mode eigenvalues", "speeds")
+    try:
+        rows = []
+        for v in speeds:
+            rows.append(ident.eigenvalues(float(v)).eigenvalues)
+            bar.update()
+    finally:
+        bar.close()
+    return np.array(rows)
 
 
 def _critical_speeds(

@@ -134,25 +134,29 @@ def value_label(x: object) -> str:
     return "-" if x is None else f"{x:.10g}"
 
 
-class TimeProgress:
-    """A progress bar over simulated time on stderr that appears only once a run has taken 5 s
-    (tqdm's ``delay``), so short runs and JSON output stay clean; a no-op without tqdm."""
+class Progress:
+    """A progress bar on stderr that appears only once a run has taken 5 s (tqdm's ``delay``), so
+    short runs and JSON output stay clean; a no-op without tqdm.  ``to(x)`` moves it to ``x`` of
+    ``total`` (e.g. simulated seconds), ``update(n)`` by ``n`` (e.g. speeds done)."""
 
-    def __init__(self, total: float, label: str) -> None:
+    def __init__(self, total: float, label: str, unit: str = "s") -> None:
+        self._done = 0.0
         try:
             from tqdm import tqdm
         except ImportError:
             self._bar = None
             return
-        self._bar = tqdm(total=round(total, 6), unit="s", file=sys.stderr, desc=label, delay=5.0,
-                         dynamic_ncols=True, bar_format="{desc}: {percentage:3.0f}% {n:.3g}/{total:.3g} s "
-                         "[{elapsed}<{remaining}]")  # fmt: skip
-        self._done = 0.0
+        fmt = "{desc}: {percentage:3.0f}% {n:.4g}/{total:.4g} " + unit + " [{elapsed}<{remaining}]"
+        self._bar = tqdm(total=round(total, 6), file=sys.stderr, desc=label, delay=5.0, dynamic_ncols=True,
+                         bar_format=fmt)  # fmt: skip
 
-    def to(self, t: float) -> None:
-        if self._bar is not None and t > self._done:
-            self._bar.update(t - self._done)
-            self._done = t
+    def to(self, x: float) -> None:
+        if self._bar is not None and x > self._done:
+            self._bar.update(x - self._done)
+            self._done = x
+
+    def update(self, n: float = 1.0) -> None:
+        self.to(self._done + n)
 
     def close(self) -> None:
         if self._bar is not None:

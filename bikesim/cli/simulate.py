@@ -23,7 +23,7 @@ from bikesim.cli.args import (
     speed_arg,
     steer_arg,
 )
-from bikesim.cli.output import Payload, TimeProgress, dumps, json_float, render_table
+from bikesim.cli.output import Payload, Progress, dumps, json_float, render_table
 from bikesim.parameters import ParameterError, WhippleParameters
 from bikesim.states import UprightState
 
@@ -138,7 +138,7 @@ def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) 
             f"[-{limit:g}, {limit:g}] N m (the same for both sources)"
         )
 
-    bar = TimeProgress(n * args.sample, "bikesim simulate (reference)")
+    bar = Progress(n * args.sample, "bikesim simulate (reference)")
     try:
         run = ReferenceSimulator(p).run(
             _initial_state(args),
@@ -179,7 +179,7 @@ def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, 
         )
     sim.set_upright(_initial_state(args))  # resets the controls: set the steer torque after it
     sim.data.ctrl[motor.id] = args.steer_torque
-    bar = TimeProgress(n * sample, f"bikesim simulate (MuJoCo {mode})")
+    bar = Progress(n * sample, f"bikesim simulate (MuJoCo {mode})")
     try:
         run = sim.run(
             None, n * sample, sample, fall_lean=math.radians(FALL_LEAN_DEG), control=lambda s, t: bar.to(t)

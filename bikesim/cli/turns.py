@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from bikesim.cli.args import NamedParameters, UsageError, add_command, leans_arg, speed_arg, steer_arg
-from bikesim.cli.output import CommandResult, dumps, json_value, render_table
+from bikesim.cli.output import CommandResult, Progress, dumps, json_value, render_table
 
 #: Columns of ``bikesim equilibria``: (key of SteadyTurn.as_dict(), heading, decimals).
 TURN_COLUMNS = (
@@ -48,7 +48,9 @@ def _cmd_equilibria(args: argparse.Namespace) -> CommandResult:
         condition = f"steer {args.steer!r} deg"
     turns: list[dict[str, object]] = []
     missing: list[str] = []
+    bar = Progress(len(leans), "bikesim equilibria", "leans")
     for lean_deg in leans:
+        bar.update()
         try:
             with np.errstate(all="ignore"):  # a failed search may divide by zero on its way
                 turn = solver.solve(lean=math.radians(lean_deg), **given)
@@ -58,6 +60,7 @@ def _cmd_equilibria(args: argparse.Namespace) -> CommandResult:
             continue
         row = {key: json_value(value) for key, value in turn.as_dict().items()}
         turns.append({**row, "equilibrium": True})
+    bar.close()
     error = None
     if missing:
         error = f"no steady turn with {condition} at " + "; ".join(missing)

@@ -30,6 +30,7 @@ import math
 from typing import Any
 
 from bikesim.cli.args import UsageError
+from bikesim.cli.output import Progress
 from bikesim.parameters import ParameterError
 from bikesim.vehicles.parameters import KINDS, STEERING_MODES, VEHICLE_PRESETS
 
@@ -128,7 +129,13 @@ def vehicle_payload(
         raise ParameterError(f"kind: must be one of {', '.join(KINDS)}, got {kind!r}")
     p = VEHICLE_PRESETS[kind]
     options = VehicleOptions() if timestep is None else VehicleOptions(timestep=timestep)
-    m = measure_turn(p, math.radians(steer_deg), steering, speed, duration, options, WINDOW)
+    bar = Progress(duration, "bikesim vehicle")
+    try:
+        m = measure_turn(
+            p, math.radians(steer_deg), steering, speed, duration, options, WINDOW, progress=bar.to
+        )
+    finally:
+        bar.close()
     wheels = []
     for i, name in enumerate(m.wheel_names):
         wheels.append(

@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -91,9 +91,11 @@ def measure_turn(
     duration: float = 1.0,
     options: VehicleOptions | None = None,
     window: float = 0.1,
+    progress: Callable[[float], None] | None = None,
 ) -> TurnMeasurement:
     """Coast for ``duration`` from a no-slip start at ``speed`` with the steer inputs of
     :meth:`VehicleParameters.steer_angles`, then measure the turn against the closed form.
+    ``progress(t)``, if given, is called with the simulated time every 1000 steps.
 
     The measured quantities are means over the last ``window`` seconds (every step): a
     sliding wheel's soft contact chatters, so one step's values are noisy.
@@ -107,7 +109,11 @@ def measure_turn(
     sim = VehicleSimulation(params, options=options)
     sim.set_state(speed, commanded)
     averaged = max(1, round(window / sim.timestep))
-    sim.step(max(1, round(duration / sim.timestep) - averaged))
+    coast = max(1, round(duration / sim.timestep) - averaged)
+    for done in range(0, coast, 1000):  # the same steps as one sim.step(coast), in chunks
+        sim.step(min(1000, coast - done))
+        if progress is not None:
+            progress((done + min(1000, coast - done)) * sim.timestep)
     sums: dict[str, FloatArray] = {}
     for _ in range(averaged):
         sim.step()

@@ -816,7 +816,7 @@ def test_library_failure_exits_1_with_one_line(
     def fail(*args: object, **kwargs: object) -> None:
         raise exc_type("compiling callback.c failed:\nline one\nline two")
 
-    monkeypatch.setattr(bikesim.validation.identify, "identified_eigenvalues", fail)
+    monkeypatch.setattr(bikesim.validation.identify, "Identifier", fail)
     status = main(["eig", "--params", "benchmark", "--source", "mujoco", "--mode", "exact", "--speeds", "1"])
     out, err = capsys.readouterr()
     assert status == 1
