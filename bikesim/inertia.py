@@ -90,14 +90,20 @@ def _tensor(p: WhippleParameters, fields: tuple[str | None, ...]) -> tuple[float
     return xx, yy, zz, xz
 
 
+def body_moments(p: WhippleParameters) -> list[tuple[str, tuple[str, ...], tuple[float, float, float]]]:
+    """(body, its inertia fields, its ascending principal moments) for the four bodies of ``p``."""
+    return [
+        (body, tuple(f for f in fields if f is not None), principal_moments(*_tensor(p, fields)))
+        for body, fields in BODIES.items()
+    ]
+
+
 def triangle_excesses(p: WhippleParameters) -> list[TriangleExcess]:
     """The bodies of ``p`` that break the triangle inequality (empty when none does)."""
     out = []
-    for body, fields in BODIES.items():
-        principal = principal_moments(*_tensor(p, fields))
+    for body, names, principal in body_moments(p):
         excess = principal[2] - principal[0] - principal[1]
         if excess > TRIANGLE_RTOL * principal[2]:
-            names = tuple(f for f in fields if f is not None)
             out.append(TriangleExcess(body, names, principal, excess))
     return out
 

@@ -23,7 +23,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bikesim.parameters import ParameterError, WhippleParameters
+from bikesim.parameters import ParameterError, WhippleParameters, read_parameter_text
 
 #: Suffix of a BicycleParameters benchmark file after the bicycle's name.
 BENCHMARK_SUFFIX = "Benchmark.txt"
@@ -116,13 +116,7 @@ def benchmark_file(path: str | Path) -> Path:
 def read_benchmark_file(path: str | Path) -> MeasuredParameters:
     """:func:`parse_benchmark_text` of a ``.txt`` file or a bicycle folder (:func:`benchmark_file`)."""
     file = benchmark_file(path)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(f"{file}: cannot read parameter file ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise ParameterError(f"{file.name}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    return parse_benchmark_text(text, file.name)
+    return parse_benchmark_text(read_parameter_text(file), file.name)
 
 
 def is_benchmark_spec(spec: str | Path) -> bool:

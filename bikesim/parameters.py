@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from bikesim.inertia import BODIES, TriangleInequalityWarning, principal_moments, triangle_excesses
+from bikesim.inertia import TriangleInequalityWarning, body_moments, triangle_excesses
 
 __all__ = [
     "BENCHMARK",
@@ -161,11 +161,7 @@ class WhippleParameters:
         self._validate_ranges()
         if not abs(self.lam) < math.pi / 2:
             raise ParameterError(f"lam: steer axis tilt must satisfy |lam| < pi/2, got {self.lam!r}")
-        for fields in BODIES.values():
-            names = [f for f in fields if f is not None]
-            xx, yy = getattr(self, names[0]), getattr(self, names[1])
-            zz, xz = (getattr(self, names[2]), getattr(self, names[3])) if len(names) == 4 else (xx, 0.0)
-            principal = principal_moments(xx, yy, zz, xz)
+        for _, names, principal in body_moments(self):
             if principal[0] <= 0.0:
                 raise ParameterError(
                     f"{', '.join(names)}: inertia tensor must be positive definite; principal moments "
@@ -309,18 +305,23 @@ def load_parameters(path: str | Path) -> WhippleParameters:
     return WhippleParameters.from_dict(read_parameter_file(path), source=Path(path).name)
 
 
+def read_parameter_text(path: Path) -> str:
+    """The UTF-8 text of a parameter file (errors name the file and the cause)."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot read parameter file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path.name}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+
+
 def read_parameter_file(path: str | Path) -> dict[str, Any]:
     """The table of a ``.toml`` or ``.json`` parameter file (errors name the file and the rule)."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".toml", ".json"):
         raise ParameterError(f"{path.name}: parameter file must end in .toml or .json")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(f"{path}: cannot read parameter file ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise ParameterError(f"{path.name}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    text = read_parameter_text(path)
     try:
         if suffix == ".toml":
             values = tomllib.loads(text)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import Any
 
 from bikesim.cli.args import (
     FALL_LEAN_DEG,
@@ -126,17 +127,31 @@ def _sample_count(duration: float, sample: float) -> int:
     return n
 
 
-def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) -> Payload:
+def _check_steer_torque(torque: float) -> None:
+    """The steer torque within the steer motor's range (the MuJoCo model's ``ctrlrange``,
+    ``ModelOptions.steer_torque_limit``), for both sources alike."""
     from bikesim.model import ModelOptions
-    from bikesim.reference.nonlinear import Torques
-    from bikesim.reference.simulate import ReferenceSimulator
 
     limit = ModelOptions().steer_torque_limit
-    if abs(args.steer_torque) > limit:
+    if abs(torque) > limit:
         raise UsageError(
-            f"argument --steer-torque: {args.steer_torque!r} N m is outside the steer motor's range "
+            f"argument --steer-torque: {torque!r} N m is outside the steer motor's range "
             f"[-{limit:g}, {limit:g}] N m (the same for both sources)"
         )
+
+
+def _payload(run: Any) -> Payload:
+    """The JSON of a sampled run (either source's: both have these series and ``stopped``)."""
+    series = {"t": run.t, "lean": run.lean, "steer": run.steer, "yaw": run.yaw, "speed": run.speed,
+              "energy": run.energy}  # fmt: skip
+    payload: Payload = {key: [json_float(x) for x in values] for key, values in series.items()}
+    payload["stopped"] = run.stopped
+    return payload
+
+
+def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) -> Payload:
+    from bikesim.reference.nonlinear import Torques
+    from bikesim.reference.simulate import ReferenceSimulator
 
     bar = Progress(n * args.sample, "bikesim simulate (reference)")
     try:
@@ -150,11 +165,7 @@ def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) 
         )
     finally:
         bar.close()
-    series = {"t": run.t, "lean": run.lean, "steer": run.steer, "yaw": run.yaw, "speed": run.speed,
-              "energy": run.energy}  # fmt: skip
-    payload: Payload = {key: [json_float(x) for x in values] for key, values in series.items()}
-    payload["stopped"] = run.stopped
-    return payload
+    return _payload(run)
 
 
 def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, n: int) -> Payload:
@@ -171,12 +182,6 @@ def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, 
             f"argument --sample: {sample!r} s is not a multiple of the MuJoCo timestep {sim.timestep!r} s"
         ) from None
     motor = sim.model.actuator(names.STEER_MOTOR)
-    low, high = (float(x) for x in motor.ctrlrange)
-    if bool(motor.ctrllimited[0]) and not low <= args.steer_torque <= high:
-        raise UsageError(
-            f"argument --steer-torque: {args.steer_torque!r} N m is outside the MuJoCo steer motor's "
-            f"range [{low:g}, {high:g}] N m"
-        )
     sim.set_upright(_initial_state(args))  # resets the controls: set the steer torque after it
     sim.data.ctrl[motor.id] = args.steer_torque
     bar = Progress(n * sample, f"bikesim simulate (MuJoCo {mode})")
@@ -186,17 +191,14 @@ def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, 
         )
     finally:
         bar.close()
-    series = {"t": run.t, "lean": run.lean, "steer": run.steer, "yaw": run.yaw, "speed": run.speed,
-              "energy": run.energy}  # fmt: skip
-    payload: Payload = {key: [json_float(x) for x in values] for key, values in series.items()}
-    payload["stopped"] = run.stopped
-    return payload
+    return _payload(run)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> str:
     named: NamedParameters = args.params
     mode, _ = mujoco_options(args)
     n = _sample_count(args.duration, args.sample)
+    _check_steer_torque(args.steer_torque)
     if args.source == "reference":
         payload = _simulate_reference(args, named.params, n)
     else:

@@ -19,7 +19,7 @@ from bikesim.envs.options import initial_state_option, offscreen_renderer, rende
 from bikesim.envs.tasks import TASKS, Observation, RewardWeights, make_task, wrap_angle
 from bikesim.model import ModelOptions, names
 from bikesim.model.bicycle import FRAME_CONTYPE
-from bikesim.parameters import SPEED_MAX, WhippleParameters, resolve_parameters
+from bikesim.parameters import WhippleParameters, resolve_parameters
 from bikesim.sim.modes import check_mode
 from bikesim.sim.physics import SimulationDiverged
 from bikesim.sim.sampling import steps_per
@@ -175,8 +175,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {task!r}")
         if not (isinstance(frame_skip, int) and frame_skip >= 1):
             raise ValueError(f"frame_skip: must be an integer >= 1, got {frame_skip!r}")
+        speed_option("target_speed", target_speed)
         for key, value, top in (
-            ("target_speed", target_speed, SPEED_MAX),
             ("reset_noise_scale", reset_noise_scale, 10.0),
             ("fall_lean", fall_lean, math.pi / 2),
         ):

@@ -124,6 +124,13 @@ class SteadyTurn:
         }
 
 
+def path_centre(position: FloatArray, velocity: FloatArray, yaw_rate: float) -> FloatArray:
+    """The ground-plane centre of the circle that a point at ``position`` moving at ``velocity``
+    runs on while everything yaws at ``yaw_rate`` [rad/s]: P − (v × ω)/|ω|²."""
+    omega = np.array([0.0, 0.0, yaw_rate])
+    return np.asarray((position - np.cross(velocity, omega) / yaw_rate**2)[:2])
+
+
 class SteadyTurnSolver:
     """Solves steady turns of one bicycle (seed §4.1, by Newton-type root finding)."""
 
@@ -318,12 +325,10 @@ class SteadyTurnSolver:
         q, qd = self.state(v["lean"], v["steer"], v["speed"])
         qdd = self.model.accelerations(q, qd, Torques(steer=v["steer_torque"]))
         pts = self._points(q, qd)
-        omega = np.array([0.0, 0.0, qd[PSI]])
-        w2 = float(omega @ omega)
         radii, centres = {}, {}
         for name, (pos, vel) in pts.items():
             radii[name] = float(np.hypot(vel[0], vel[1]) / abs(qd[PSI]))
-            centres[name] = (pos - np.cross(vel, omega) / w2)[:2]
+            centres[name] = path_centre(pos, vel, float(qd[PSI]))
         centre_geo, ground_steer, radii_geo = self._instant_centre(q, pts)
         spread = max(float(np.linalg.norm(c - centre_geo)) for c in centres.values())
         eig = self._eigenvalues(v)

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from bikesim.reference.nonlinear import PSI
-from bikesim.reference.steady_turn import SteadyTurn, SteadyTurnSolver
+from bikesim.reference.steady_turn import SteadyTurn, SteadyTurnSolver, path_centre
 
 
 @dataclass(frozen=True)
@@ -43,8 +43,6 @@ def point_path(solver: SteadyTurnSolver, turn: SteadyTurn, point: ArrayLike) -> 
     yaw_rate = float(qd[PSI])
     if yaw_rate == 0.0:
         return PointPath(radius=float("inf"), height=height, speed=turn.speed)
-    rear, velocity = (np.asarray(x) for x in solver.contact_point(q, qd))
-    omega = np.array([0.0, 0.0, yaw_rate])
-    centre = (rear - np.cross(velocity, omega) / yaw_rate**2)[:2]
+    centre = path_centre(*solver.contact_point(q, qd), yaw_rate)
     radius = float(np.linalg.norm(position[:2] - centre))
     return PointPath(radius=radius, height=height, speed=radius * abs(yaw_rate))
