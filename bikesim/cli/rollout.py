@@ -6,8 +6,6 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from bikesim.cli.args import NamedParameters, UsageError, add_command, add_mode_option, int_arg, speed_arg
 from bikesim.cli.output import CommandResult, dumps
 from bikesim.envs.defaults import BICYCLE
@@ -131,7 +129,7 @@ def _cmd_rollout(args: argparse.Namespace) -> CommandResult:
         raise UsageError(exc.detail if option is None else f"argument {option}: {exc.detail}") from None
     summary = result.summary()
     out = Path(args.out)
-    diverged = int(np.sum(np.nanmax(result.arrays["info_diverged"], axis=1) > 0))
+    diverged = summary["diverged"]
     error = None
     if diverged:
         error = (
@@ -140,9 +138,7 @@ def _cmd_rollout(args: argparse.Namespace) -> CommandResult:
         )
     files = [str(out), str(out.with_suffix(".json"))] + ([] if args.video is None else [str(args.video)])
     if args.json:
-        return CommandResult(
-            dumps({**summary, "diverged": diverged, "files": files}), 1 if diverged else 0, error
-        )
+        return CommandResult(dumps({**summary, "files": files}), 1 if diverged else 0, error)
     env = result.metadata["env"]
     lines = [
         f"Rollouts of {result.metadata['env_id']} ({env['mode']} mode, {env['task']} task, target speed "

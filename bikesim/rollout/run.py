@@ -49,7 +49,8 @@ class RolloutResult:
     metadata: dict[str, Any]
 
     def summary(self) -> dict[str, Any]:
-        """Episodes, mean length and return, terminations, truncations, path, run time."""
+        """Episodes, mean length and return, terminations, divergences (episodes), truncations,
+        path, run time."""
         lengths = self.arrays["lengths"]
         returns = np.nansum(self.arrays["rewards"], axis=1)
         return {
@@ -58,6 +59,7 @@ class RolloutResult:
             "mean_length": float(np.mean(lengths)),
             "mean_return": float(np.mean(returns)),
             "terminated": int(np.sum(self.arrays["terminated"])),
+            "diverged": int(np.sum(np.nanmax(self.arrays["info_diverged"], axis=1) > 0)),
             "truncated": int(np.sum(self.arrays["truncated"])),
             "batched_episodes": len(self.metadata["batched_episodes"]),
             "stepped_episodes": len(self.metadata["stepped_episodes"]),
