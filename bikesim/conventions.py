@@ -26,6 +26,7 @@ Nothing outside this module converts between the two frames.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -36,15 +37,18 @@ FloatArray = NDArray[np.float64]
 T_MEIJAARD_TO_MUJOCO = np.diag([1.0, -1.0, -1.0])
 
 
-def point_to_mujoco(x: float, y: float, z: float) -> FloatArray:
+def point_to_mujoco(x: Any, y: Any, z: Any, xp: Any = np) -> Any:
     """A point or vector given in the Meijaard frame, in the MuJoCo frame (``T p``, written
-    out: T is diagonal)."""
-    return np.array([x, 0.0 - y, 0.0 - z], dtype=float)  # 0.0 - 0.0 is +0.0, as in T p
+    out: T is diagonal).  ``xp``: the array namespace of the result (numpy, or ``jax.numpy``
+    for the batched engine, :mod:`bikesim.mjx`)."""
+    if xp is np:
+        return np.array([x, 0.0 - y, 0.0 - z], dtype=float)  # 0.0 - 0.0 is +0.0, as in T p
+    return xp.stack([x, 0.0 - y, 0.0 - z])
 
 
-def point_from_mujoco(x: float, y: float, z: float) -> FloatArray:
+def point_from_mujoco(x: Any, y: Any, z: Any, xp: Any = np) -> Any:
     """A point or vector given in the MuJoCo frame, in the Meijaard frame (T is an involution)."""
-    return point_to_mujoco(x, y, z)
+    return point_to_mujoco(x, y, z, xp)
 
 
 def inertia_to_mujoco(ixx: float, iyy: float, izz: float, ixz: float) -> FloatArray:
@@ -71,39 +75,51 @@ def steer_axis_mujoco(lam: float) -> FloatArray:
 WHEEL_AXIS_MUJOCO = np.array([0.0, 1.0, 0.0])
 
 
-def quat_from_yaw_roll_pitch(psi: float, phi: float, theta: float) -> FloatArray:
-    """MuJoCo quaternion (w, x, y, z) of the rear frame from Meijaard yaw, lean, pitch."""
-    qz = np.array([math.cos(-psi / 2), 0.0, 0.0, math.sin(-psi / 2)])
-    qx = np.array([math.cos(phi / 2), math.sin(phi / 2), 0.0, 0.0])
-    qy = np.array([math.cos(-theta / 2), 0.0, math.sin(-theta / 2), 0.0])
-    return _qmul(_qmul(qz, qx), qy)
+def quat_from_yaw_roll_pitch(psi: Any, phi: Any, theta: Any, xp: Any = np) -> Any:
+    """MuJoCo quaternion (w, x, y, z) of the rear frame from Meijaard yaw, lean, pitch
+    (``xp``: the array namespace, as in :func:`point_to_mujoco`)."""
+    zero = 0.0 * psi
+    qz = xp.stack([xp.cos(-psi / 2), zero, zero, xp.sin(-psi / 2)])
+    qx = xp.stack([xp.cos(phi / 2), xp.sin(phi / 2), zero, zero])
+    qy = xp.stack([xp.cos(-theta / 2), zero, xp.sin(-theta / 2), zero])
+    return _qmul(_qmul(qz, qx, xp), qy, xp)
 
 
-def yaw_roll_pitch_from_matrix(xmat: FloatArray) -> tuple[float, float, float]:
+def yaw_roll_pitch_from_matrix(xmat: Any, xp: Any = math) -> tuple[Any, Any, Any]:
     """Meijaard (ψ, φ, θ) from the rear frame's MuJoCo rotation matrix (3×3 or flat 9).
 
     With ``R = Rz(a) Rx(φ) Ry(b)`` in MuJoCo axes (a = -ψ, b = -θ):
     ``R[2,1] = sin φ``, ``R[0,1] = -sin a cos φ``, ``R[2,0] = -sin b cos φ``.
+    ``xp``: ``math`` (floats, the default) or an array namespace such as ``jax.numpy``.
     """
-    r = np.ravel(xmat).tolist()  # row-major: r[3 i + j] = R[i, j]
-    phi = math.asin(max(-1.0, min(1.0, r[7])))
-    a = math.atan2(-r[1], r[4])
-    b = math.atan2(-r[6], r[8])
+    if xp is math:
+        r = np.ravel(xmat).tolist()  # row-major: r[3 i + j] = R[i, j]
+        sin_phi = max(-1.0, min(1.0, r[7]))
+    else:
+        r = xmat.reshape(-1)
+        sin_phi = xp.clip(r[7], -1.0, 1.0)
+    phi = xp.asin(sin_phi)
+    a = xp.atan2(-r[1], r[4])
+    b = xp.atan2(-r[6], r[8])
     return -a, phi, -b
 
 
 def yaw_roll_pitch_rates(
-    angles: tuple[float, float, float], omega_body: FloatArray | list[float]
-) -> tuple[float, float, float]:
+    angles: tuple[Any, Any, Any], omega_body: Any, xp: Any = math
+) -> tuple[Any, Any, Any]:
     """Meijaard (ψ̇, φ̇, θ̇) from the rear frame's body-frame angular velocity (MuJoCo axes).
 
     For ``R = Rz(a) Rx(φ) Ry(b)`` the body rate is
-    ``ω = ȧ Ry(b)ᵀ Rx(φ)ᵀ e_z + φ̇ Ry(b)ᵀ e_x + ḃ e_y``; this inverts it.
+    ``ω = ȧ Ry(b)ᵀ Rx(φ)ᵀ e_z + φ̇ Ry(b)ᵀ e_x + ḃ e_y``; this inverts it (``xp`` as in
+    :func:`yaw_roll_pitch_from_matrix`).
     """
     _, phi, theta = angles
     b = -theta
-    sb, cb, cphi, sphi = math.sin(b), math.cos(b), math.cos(phi), math.sin(phi)
-    wx, wy, wz = omega_body.tolist() if isinstance(omega_body, np.ndarray) else omega_body
+    sb, cb, cphi, sphi = xp.sin(b), xp.cos(b), xp.cos(phi), xp.sin(phi)
+    if xp is math:
+        wx, wy, wz = omega_body.tolist() if isinstance(omega_body, np.ndarray) else omega_body
+    else:
+        wx, wy, wz = omega_body[0], omega_body[1], omega_body[2]
     # Ry(b)ᵀ Rx(φ)ᵀ e_z = (-sin b cos φ, sin φ, cos b cos φ);  Ry(b)ᵀ e_x = (cos b, 0, sin b).
     a_dot = (wz * cb - wx * sb) / cphi
     phi_dot = wx * cb + wz * sb
@@ -112,14 +128,14 @@ def yaw_roll_pitch_rates(
 
 
 def body_rate_from_yaw_roll_pitch_rates(
-    angles: tuple[float, float, float], rates: tuple[float, float, float]
-) -> FloatArray:
+    angles: tuple[Any, Any, Any], rates: tuple[Any, Any, Any], xp: Any = np
+) -> Any:
     """Inverse of :func:`yaw_roll_pitch_rates`: body-frame angular velocity (MuJoCo axes)."""
     _, phi, theta = angles
     b = -theta
     a_dot, phi_dot, b_dot = -rates[0], rates[1], -rates[2]
-    sb, cb, cphi, sphi = math.sin(b), math.cos(b), math.cos(phi), math.sin(phi)
-    return np.array(
+    sb, cb, cphi, sphi = xp.sin(b), xp.cos(b), xp.cos(phi), xp.sin(phi)
+    return xp.stack(
         [
             -a_dot * sb * cphi + phi_dot * cb,
             a_dot * sphi + b_dot,
@@ -128,10 +144,10 @@ def body_rate_from_yaw_roll_pitch_rates(
     )
 
 
-def _qmul(a: FloatArray, b: FloatArray) -> FloatArray:
+def _qmul(a: Any, b: Any, xp: Any = np) -> Any:
     w1, x1, y1, z1 = a
     w2, x2, y2, z2 = b
-    return np.array(
+    return xp.stack(
         [
             w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
             w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,

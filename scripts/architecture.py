@@ -84,6 +84,12 @@ LAYERS = (
         "gymnasium environments",
     ),
     Layer(
+        "batched",
+        ("bikesim.mjx",),
+        ("parameters", "model", "sim", "task spec", "envs"),
+        "the envs on MJX, JAX arrays",
+    ),
+    Layer(
         "control",
         ("bikesim.control",),
         ("parameters", "mechanism", "reference", "model", "sim", "task spec"),
@@ -240,7 +246,7 @@ def draw(graph: dict[str, set[str]], out: Path) -> None:
         ["reference", "model"],
         ["sim", "task spec"],
         ["envs", "control", "vehicles"],
-        ["validation", "rollout"],
+        ["validation", "rollout", "batched"],
         ["cli", "package"],
     ]
     assert sorted(n for row in rows for n in row) == sorted(layer.name for layer in LAYERS)

@@ -30,6 +30,8 @@ def test_readme_block_runs_as_pasted(tmp_path: Path, kind: str, block: str) -> N
     if kind == "python":
         if "load_policy" in block:
             pytest.importorskip("stable_baselines3")
+        if "bikesim.mjx" in block:
+            pytest.importorskip("jax")
         cmd = [sys.executable, "-c", block]
     else:
         lines = [line for line in block.splitlines() if not line.strip().startswith(SKIP)]

@@ -14,9 +14,9 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from bikesim.envs.defaults import BICYCLE, EnvDefaults
-from bikesim.envs.observations import OBSERVATION
+from bikesim.envs.observations import OBSERVATION, bicycle_observation
 from bikesim.envs.options import initial_state_option, offscreen_renderer, render_size, speed_option
-from bikesim.envs.tasks import TASKS, Observation, RewardWeights, make_task, wrap_angle
+from bikesim.envs.tasks import TASKS, Observation, RewardWeights, fell, make_task
 from bikesim.model import ModelOptions, names
 from bikesim.model.bicycle import FRAME_CONTYPE
 from bikesim.parameters import WhippleParameters, resolve_parameters
@@ -289,7 +289,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         heading_error = self.task.heading_error(state)
         obs = self._observation(state, heading_error)
         self._last_obs = obs
-        fallen = abs(state.lean) > self.fall_lean or self._touches_ground()
+        fallen = fell(state.lean, self.fall_lean, self._touches_ground())
         info = self._info(state, heading_error)
         for k, v in terms.items():
             info[_REWARD_KEYS[k]] = v
@@ -380,20 +380,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         return self.sim.motion()
 
     def _observation(self, s: Observation, heading_error: float) -> FloatArray:
-        return np.array(
-            [
-                s.lean,
-                wrap_angle(s.steer),  # the fork may turn round: an angle, not a count of turns
-                s.lean_rate,
-                s.steer_rate,
-                s.speed,
-                s.speed - self.target_speed,
-                s.yaw_rate,
-                heading_error,
-                self.task.target_distance(s),
-                *self._extra_observation(),
-            ]
-        )
+        entries = bicycle_observation(s, self.target_speed, heading_error, self.task.target_distance(s))
+        return np.array([*entries, *self._extra_observation()])
 
     def _touches_ground(self) -> bool:
         """A frame, fork, rider (or mechanism) geom on the floor (they collide with it only)."""

@@ -10,6 +10,9 @@ signs: lean, steer and heading positive to the right.
 from __future__ import annotations
 
 import math
+from typing import Any
+
+from bikesim.envs.tasks import Observation, wrap_angle
 
 #: An observation: (name, unit, low, high).
 Entry = tuple[str, str, float, float]
@@ -47,3 +50,21 @@ def observation_index(name: str, table: tuple[Entry, ...] = OBSERVATION) -> int:
     if len(found) != 1:
         raise LookupError(f"observation {name!r} is not (uniquely) in the observation table")
     return found[0]
+
+
+def bicycle_observation(
+    motion: Observation, target_speed: Any, heading_error: Any, target_distance: Any
+) -> tuple[Any, ...]:
+    """The entries of :data:`OBSERVATION`, in order, from the bicycle's motion and the task's
+    errors (floats or arrays alike: both backends fill their vectors with this)."""
+    return (
+        motion.lean,
+        wrap_angle(motion.steer),  # the fork may turn round: an angle, not a count of turns
+        motion.lean_rate,
+        motion.steer_rate,
+        motion.speed,
+        motion.speed - target_speed,
+        motion.yaw_rate,
+        heading_error,
+        target_distance,
+    )

@@ -15,6 +15,7 @@ exactly their sum.  Rewards per control step:
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -23,6 +24,8 @@ import numpy as np
 from bikesim.states import BicycleMotion
 
 TASKS = ("balance", "heading", "path")
+#: Steps of the ``heading`` task's commanded heading drawn at each reset (4 s apart: 256 s).
+HEADING_STEPS = 64
 
 
 @dataclass(frozen=True)
@@ -58,9 +61,86 @@ class RewardWeights:
 Observation = BicycleMotion
 
 
-def wrap_angle(a: float) -> float:
-    """a wrapped to (−π, π]."""
+@dataclass(frozen=True)
+class ArrayOps:
+    """The few operations the task formulas need, for one backend: Python floats here
+    (:data:`FLOAT_OPS`, the gymnasium envs), ``jax.numpy`` arrays in :mod:`bikesim.mjx` —
+    so that both backends evaluate the same formulas, written once below."""
+
+    atan2: Callable[[Any, Any], Any]
+    hypot: Callable[[Any, Any], Any]
+    where: Callable[[Any, Any, Any], Any]
+    """``where(condition, if_true, if_false)``."""
+
+
+FLOAT_OPS = ArrayOps(math.atan2, math.hypot, lambda c, a, b: a if c else b)
+
+
+def wrap_angle(a: Any) -> Any:
+    """a wrapped to (−π, π] (floats or arrays: ``%`` is the floored modulo in both)."""
     return math.pi - (math.pi - a) % (2 * math.pi)
+
+
+def reward_terms(
+    task: str,
+    weights: RewardWeights,
+    lean: Any,
+    speed: Any,
+    target_speed: Any,
+    heading_error: Any,
+    progress: Any,
+    effort: Any,
+) -> dict[str, Any]:
+    """The reward terms of the module docstring (the ``heading`` term is zero in ``balance``)."""
+    w = weights
+    return {
+        "alive": w.alive + 0.0 * lean,
+        "lean": -w.lean * lean**2,
+        "speed": -w.speed * (speed - target_speed) ** 2,
+        "heading": -w.heading * heading_error**2 if task != "balance" else 0.0 * lean,
+        "progress": w.progress * progress,
+        "effort": -w.effort * effort,
+    }
+
+
+def heading_change(
+    target: Any, next_change: Any, count: Any, changes: Any, time: Any, period: float, ops: ArrayOps
+) -> tuple[Any, Any, Any, Any]:
+    """One due step of the commanded heading (``heading`` task): whether it is due at
+    ``time``, and the new (target, next change time, number of changes so far).  The steps
+    are drawn at reset (``changes``, used in turn and again from the start after the last)."""
+    due = time >= next_change
+    step = changes[count % len(changes)]
+    return (
+        due,
+        ops.where(due, wrap_angle(target + step), target),
+        ops.where(due, next_change + period, next_change),
+        ops.where(due, count + 1, count),
+    )
+
+
+def waypoint_distance(target_x: Any, target_y: Any, x: Any, y: Any, ops: ArrayOps) -> Any:
+    """Distance on the ground from the rear wheel centre (x, y) to a waypoint [m]."""
+    return ops.hypot(target_x - x, target_y - y)
+
+
+def bearing_error(target_x: Any, target_y: Any, x: Any, y: Any, yaw: Any, ops: ArrayOps) -> Any:
+    """Bearing to a waypoint less the heading, wrapped [rad] (Meijaard ground frame: x
+    forward, y right; heading ψ measured from x towards y)."""
+    return wrap_angle(ops.atan2(target_y - y, target_x - x) - yaw)
+
+
+def waypoints(x: Any, y: Any, yaw: Any, turns: Any, spacing: float, xp: Any) -> tuple[Any, Any]:
+    """The ``path`` task's waypoints, ``spacing`` apart, the first straight ahead of (x, y)
+    and each later one turned by the next of ``turns`` [rad]: (xs, ys), ``len(turns) + 1``
+    each (``xp``: numpy or ``jax.numpy``)."""
+    headings = yaw + xp.cumsum(xp.concatenate([xp.zeros(1), turns]))
+    return x + xp.cumsum(spacing * xp.cos(headings)), y + xp.cumsum(spacing * xp.sin(headings))
+
+
+def fell(lean: Any, fall_lean: float, touches_ground: Any) -> Any:
+    """The termination condition: |lean| beyond ``fall_lean`` or a body on the ground."""
+    return (abs(lean) > fall_lean) | touches_ground
 
 
 class Task:
@@ -85,17 +165,17 @@ class Task:
         """Advance the task's own state (changing targets, waypoints) to ``time``."""
         del obs, time
 
-    def reward_terms(self, obs: Observation, effort: float) -> dict[str, float]:
-        w = self.weights
-        e_psi = self.heading_error(obs)
-        return {
-            "alive": w.alive,
-            "lean": -w.lean * obs.lean**2,
-            "speed": -w.speed * (obs.speed - self.target_speed) ** 2,
-            "heading": -w.heading * e_psi**2 if self.name != "balance" else 0.0,
-            "progress": 0.0,
-            "effort": -w.effort * effort,
-        }
+    def reward_terms(self, obs: Observation, effort: float, progress: float = 0.0) -> dict[str, float]:
+        return reward_terms(
+            self.name,
+            self.weights,
+            obs.lean,
+            obs.speed,
+            self.target_speed,
+            self.heading_error(obs),
+            progress,
+            effort,
+        )
 
     def state(self) -> dict[str, Any]:
         return {}
@@ -106,7 +186,8 @@ class Task:
 
 class HeadingTask(Task):
     """``heading``: track a commanded heading that steps to a new random value every
-    ``period`` seconds (uniform in ±``max_change`` from the current one)."""
+    ``period`` seconds (uniform in ±``max_change`` from the current one; the
+    :data:`HEADING_STEPS` steps are drawn at reset and used in turn)."""
 
     name = "heading"
 
@@ -121,28 +202,39 @@ class HeadingTask(Task):
         self.period, self.max_change = period, max_change
         self.target = 0.0
         self._next_change = period
-        self._rng = np.random.default_rng()
+        self._count = 0
+        self.changes = np.zeros(HEADING_STEPS)
 
     def reset(self, rng: np.random.Generator, obs: Observation) -> None:
-        self._rng = rng
+        self.changes = rng.uniform(-self.max_change, self.max_change, HEADING_STEPS)
         self.target = obs.yaw
         self._next_change = self.period
+        self._count = 0
 
     def update(self, obs: Observation, time: float) -> None:
-        while time >= self._next_change:
-            self.target = wrap_angle(
-                self.target + float(self._rng.uniform(-self.max_change, self.max_change))
+        due = True
+        while due:
+            due, self.target, self._next_change, self._count = heading_change(
+                self.target, self._next_change, self._count, self.changes, time, self.period, FLOAT_OPS
             )
-            self._next_change += self.period
 
     def heading_error(self, obs: Observation) -> float:
         return wrap_angle(self.target - obs.yaw)
 
     def state(self) -> dict[str, Any]:
-        return {"target": self.target, "next_change": self._next_change}
+        return {
+            "target": self.target,
+            "next_change": self._next_change,
+            "count": self._count,
+            "changes": self.changes.copy(),
+        }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        self.target, self._next_change = state["target"], state["next_change"]
+        """Restore a :meth:`state` (keys left out keep their values)."""
+        self.target = state.get("target", self.target)
+        self._next_change = state.get("next_change", self._next_change)
+        self._count = state.get("count", self._count)
+        self.changes = np.array(state.get("changes", self.changes), dtype=float)
 
 
 class PathTask(Task):
@@ -167,26 +259,20 @@ class PathTask(Task):
         self._distance = 0.0
 
     def reset(self, rng: np.random.Generator, obs: Observation) -> None:
-        heading = obs.yaw
-        point = np.array([obs.x, obs.y])
-        for i in range(self.count):
-            heading += float(rng.uniform(-self.max_turn, self.max_turn)) if i else 0.0
-            point = point + self.spacing * np.array([math.cos(heading), math.sin(heading)])
-            self.waypoints[i] = point
+        turns = rng.uniform(-self.max_turn, self.max_turn, self.count - 1)
+        self.waypoints = np.stack(waypoints(obs.x, obs.y, obs.yaw, turns, self.spacing, np), axis=1)
         self.index = 0
         self._distance = self.target_distance(obs)
 
-    def _target(self) -> np.ndarray:
-        return self.waypoints[min(self.index, self.count - 1)]
+    def _target(self) -> tuple[float, float]:
+        x, y = self.waypoints[self.index].tolist()
+        return x, y
 
     def target_distance(self, obs: Observation) -> float:
-        t = self._target()
-        return float(math.hypot(t[0] - obs.x, t[1] - obs.y))
+        return float(waypoint_distance(*self._target(), obs.x, obs.y, FLOAT_OPS))
 
     def heading_error(self, obs: Observation) -> float:
-        t = self._target()
-        # Meijaard ground frame: x forward, y right; heading ψ measured from x towards y.
-        return wrap_angle(math.atan2(t[1] - obs.y, t[0] - obs.x) - obs.yaw)
+        return float(bearing_error(*self._target(), obs.x, obs.y, obs.yaw, FLOAT_OPS))
 
     def update(self, obs: Observation, time: float) -> None:
         del time
@@ -194,12 +280,10 @@ class PathTask(Task):
             self.index += 1
             self._distance = self.target_distance(obs)
 
-    def reward_terms(self, obs: Observation, effort: float) -> dict[str, float]:
-        terms = super().reward_terms(obs, effort)
+    def reward_terms(self, obs: Observation, effort: float, progress: float = 0.0) -> dict[str, float]:
         distance = self.target_distance(obs)
-        terms["progress"] = self.weights.progress * (self._distance - distance)
-        self._distance = distance
-        return terms
+        progress, self._distance = self._distance - distance, distance
+        return super().reward_terms(obs, effort, progress)
 
     def state(self) -> dict[str, Any]:
         return {"waypoints": self.waypoints.copy(), "index": self.index, "distance": self._distance}

@@ -1,0 +1,206 @@
+"""Batched stepping speed: MJX (on whatever device JAX sees) beside MuJoCo C ``mujoco.rollout``.
+
+For each contact mode at the env defaults (``Bicycle-v0``: exact 5 ms × 4, fast 0.25 ms × 80
+per 20 ms control step), each dtype and each batch size from 1 to 65,536, the environment
+steps per wall second of ``jax.jit(jax.vmap(BatchedBicycleEnv.step))`` (zero actions from
+seeded resets; the median of interleaved rounds after compiling), with the physics steps
+and simulated seconds per wall second it means, and beside them ``mujoco.rollout`` of the
+same model on every core (the exact mode with its native callback), the same physics.
+A batch is skipped once the previous one took longer than ``--max-call`` seconds per call
+(it is then recorded as skipped, with the reason).  Each dtype runs in a subprocess, since
+JAX's 64-bit mode is chosen per process.
+
+    python scripts/bench_batched.py                 # → docs/results/bench_batched.{json,md}
+    python scripts/bench_batched.py --sizes 1 1024 65536 --max-call 60   # an accelerator
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+from validate_vehicles import splice  # noqa: E402
+
+SIZES = (1, 16, 256, 4096, 65536)
+MODES = ("exact", "fast")
+
+
+def measure_mjx(dtype: str, sizes: list[int], rounds: int, max_call: float) -> list[dict[str, Any]]:
+    """In this process (its JAX mode set for ``dtype``): steps/s per mode and batch size."""
+    import jax
+    import jax.numpy as jnp
+
+    from bikesim.mjx.env import BatchedBicycleEnv
+
+    rows = []
+    for mode in MODES:
+        env = BatchedBicycleEnv(mode=mode, task="balance", target_speed=5.0, solver_tolerance=1e-6)
+        reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
+        too_slow = False
+        for n in sizes:
+            row: dict[str, Any] = {"engine": "mjx", "dtype": dtype, "mode": mode, "batch": n}
+            if too_slow:
+                rows.append({**row, "skipped": f"the previous batch took over {max_call:g} s per call"})
+                continue
+            start = time.perf_counter()
+            state = reset(jax.random.split(jax.random.PRNGKey(0), n))
+            action = jnp.zeros((n, env.action_size), env.dtype)
+            state = jax.block_until_ready(step(state, action))
+            compile_s = time.perf_counter() - start
+            rates = []
+            for _ in range(rounds):
+                start = time.perf_counter()
+                state = jax.block_until_ready(step(state, action))
+                wall = time.perf_counter() - start
+                rates.append(n / wall)
+            rate = statistics.median(rates)
+            too_slow = n / rate > max_call
+            rows.append(
+                {
+                    **row,
+                    "compile_s": compile_s,
+                    "env_steps_per_s": rate,
+                    "physics_steps_per_s": rate * env.frame_skip,
+                    "sim_s_per_s": rate * env.dt,
+                    "rounds": rounds,
+                    "device": jax.devices()[0].device_kind,
+                }
+            )
+            print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+    return rows
+
+
+def measure_c(sizes: list[int], rounds: int, max_call: float) -> list[dict[str, Any]]:
+    """``mujoco.rollout`` on every core: one control step (frame_skip physics steps) per env."""
+    import mujoco
+    import numpy as np
+    from mujoco import rollout
+
+    from bikesim.envs.bicycle import BicycleEnv
+
+    nthread = os.cpu_count() or 1
+    rows = []
+    for mode in MODES:
+        env = BicycleEnv(mode=mode, task="balance", target_speed=5.0)
+        env.reset(seed=0)
+        m, d = env.sim.model, env.sim.data
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        state = np.zeros(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, state, spec)
+        datas = [mujoco.MjData(m) for _ in range(nthread)]
+        too_slow = False
+        with rollout.Rollout(nthread=nthread) as runner:
+            for n in sizes:
+                row: dict[str, Any] = {
+                    "engine": "mujoco.rollout",
+                    "dtype": "float64",
+                    "mode": mode,
+                    "batch": n,
+                }
+                if too_slow:
+                    rows.append({**row, "skipped": f"the previous batch took over {max_call:g} s per call"})
+                    continue
+                initial = np.tile(state, (n, 1))
+                control = np.zeros((n, env.frame_skip, m.nu))
+                rates = []
+                for _ in range(rounds):
+                    start = time.perf_counter()
+                    runner.rollout(m, datas, initial, control)
+                    rates.append(n / (time.perf_counter() - start))
+                rate = statistics.median(rates)
+                too_slow = n / rate > max_call
+                rows.append(
+                    {
+                        **row,
+                        "env_steps_per_s": rate,
+                        "physics_steps_per_s": rate * env.frame_skip,
+                        "sim_s_per_s": rate * env.dt,
+                        "rounds": rounds,
+                        "threads": nthread,
+                    }
+                )
+                print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+    return rows
+
+
+def idle_cores() -> float:
+    """Cores idle before the run: the core count less the 1-minute load average."""
+    return max(0.0, (os.cpu_count() or 1) - os.getloadavg()[0])
+
+
+def table(rows: list[dict[str, Any]]) -> list[str]:
+    lines = [
+        "| engine | dtype | mode | batch | env steps/s | physics steps/s | simulated s / wall s "
+        "| compile [s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        if "skipped" in r:
+            head = f"| {r['engine']} | {r['dtype']} | {r['mode']} | {r['batch']}"
+            lines.append(f"{head} | skipped: {r['skipped']} | | | |")
+            continue
+        compile_s = f"{r['compile_s']:.0f}" if "compile_s" in r else "—"
+        lines.append(
+            f"| {r['engine']} | {r['dtype']} | {r['mode']} | {r['batch']} | {r['env_steps_per_s']:,.0f} "
+            f"| {r['physics_steps_per_s']:,.0f} | {r['sim_s_per_s']:,.1f} | {compile_s} |"
+        )
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=list(SIZES))
+    parser.add_argument("--dtypes", nargs="+", default=["float32", "float64"], choices=["float32", "float64"])
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--max-call", type=float, default=20.0, help="skip larger batches past this [s]")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "results" / "bench_batched")
+    parser.add_argument("--worker", choices=["float32", "float64"], help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.worker:  # a subprocess: one dtype, rows as JSON on stdout
+        print(json.dumps(measure_mjx(args.worker, args.sizes, args.rounds, args.max_call)))
+        return
+    idle = idle_cores()
+    rows: list[dict[str, Any]] = []
+    for dtype in args.dtypes:
+        env = {**os.environ, "JAX_ENABLE_X64": "1" if dtype == "float64" else "0"}
+        command = [sys.executable, __file__, "--worker", dtype, "--rounds", str(args.rounds)]
+        command += ["--max-call", str(args.max_call), "--sizes", *map(str, args.sizes)]
+        out = subprocess.run(command, env=env, check=True, capture_output=True, text=True, cwd=ROOT)
+        rows += json.loads(out.stdout.strip().splitlines()[-1])
+    rows += measure_c(args.sizes, args.rounds, args.max_call)
+    import jax
+
+    meta = {
+        "jax_device": str(jax.devices()[0].device_kind),
+        "cpu_count": os.cpu_count(),
+        "idle_cores_before": round(idle, 1),
+        "jax": jax.__version__,
+        "solver_tolerance_mjx": 1e-6,
+    }
+    args.out.with_suffix(".json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
+    lines = [
+        "# Batched stepping: MJX beside MuJoCo C",
+        "",
+        f"`python scripts/bench_batched.py` — JAX device: {meta['jax_device']}; {meta['cpu_count']} cores, "
+        f"{meta['idle_cores_before']} idle before the run (1-minute load); jax {meta['jax']}.",
+        "`Bicycle-v0` defaults per mode (exact 5 ms × 4, fast 0.25 ms × 80 per 20 ms env step); MJX with",
+        "the Newton tolerance 1e-6; medians of the rounds after compiling.",
+        "",
+        *table(rows),
+    ]
+    args.out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    splice(ROOT / "docs" / "mjx.md", "mjx-bench", "\n".join(lines), Path(__file__).name)
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
