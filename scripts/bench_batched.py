@@ -7,8 +7,10 @@ seeded resets; the median of interleaved rounds after compiling), with the physi
 and simulated seconds per wall second it means, and beside them ``mujoco.rollout`` of the
 same model on every core (the exact mode with its native callback), the same physics.
 A batch is skipped once the previous one took longer than ``--max-call`` seconds per call
-(it is then recorded as skipped, with the reason).  Each dtype runs in a subprocess, since
-JAX's 64-bit mode is chosen per process.
+(it is then recorded as skipped, with the reason).  Each MJX measurement runs in a
+subprocess of its own, since JAX's 64-bit mode is chosen per process and a run that stalls
+(JAX's CPU runtime has been seen to stop, waiting on a buffer) is killed after ``--timeout``
+seconds and recorded as such.
 
     python scripts/bench_batched.py                 # → docs/results/bench_batched.{json,md}
     python scripts/bench_batched.py --sizes 1 1024 65536 --max-call 60   # an accelerator
@@ -34,48 +36,68 @@ SIZES = (1, 16, 256, 4096, 65536)
 MODES = ("exact", "fast")
 
 
-def measure_mjx(dtype: str, sizes: list[int], rounds: int, max_call: float) -> list[dict[str, Any]]:
-    """In this process (its JAX mode set for ``dtype``): steps/s per mode and batch size."""
+def measure_mjx(dtype: str, mode: str, n: int, rounds: int) -> dict[str, Any]:
+    """In this process (its JAX mode set for ``dtype``): env steps/s of one batch size."""
     import jax
     import jax.numpy as jnp
 
     from bikesim.mjx.env import BatchedBicycleEnv
 
-    rows = []
+    env = BatchedBicycleEnv(mode=mode, task="balance", target_speed=5.0, solver_tolerance=1e-6)
+    reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
+    start = time.perf_counter()
+    state = jax.block_until_ready(reset(jax.random.split(jax.random.PRNGKey(0), n)))
+    action = jnp.zeros((n, env.action_size), env.dtype)
+    state = jax.block_until_ready(step(state, action))
+    compile_s = time.perf_counter() - start
+    rates = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        state = jax.block_until_ready(step(state, action))
+        rates.append(n / (time.perf_counter() - start))
+    rate = statistics.median(rates)
+    return {
+        "engine": "mjx",
+        "dtype": dtype,
+        "mode": mode,
+        "batch": n,
+        "compile_s": compile_s,
+        "env_steps_per_s": rate,
+        "physics_steps_per_s": rate * env.frame_skip,
+        "sim_s_per_s": rate * env.dt,
+        "rounds": rounds,
+        "device": jax.devices()[0].device_kind,
+    }
+
+
+def run_mjx(
+    dtype: str, sizes: list[int], rounds: int, max_call: float, timeout: float
+) -> list[dict[str, Any]]:
+    """Each (mode, batch size) in a subprocess of its own (JAX's 64-bit mode is chosen per
+    process; a stalled run — JAX's CPU runtime has been seen to stop waiting on a buffer — is
+    killed after ``timeout`` s and recorded)."""
+    rows: list[dict[str, Any]] = []
+    env = {**os.environ, "JAX_ENABLE_X64": "1" if dtype == "float64" else "0"}
     for mode in MODES:
-        env = BatchedBicycleEnv(mode=mode, task="balance", target_speed=5.0, solver_tolerance=1e-6)
-        reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
-        too_slow = False
+        reason = None
         for n in sizes:
             row: dict[str, Any] = {"engine": "mjx", "dtype": dtype, "mode": mode, "batch": n}
-            if too_slow:
-                rows.append({**row, "skipped": f"the previous batch took over {max_call:g} s per call"})
+            if reason:
+                rows.append({**row, "skipped": reason})
                 continue
-            start = time.perf_counter()
-            state = reset(jax.random.split(jax.random.PRNGKey(0), n))
-            action = jnp.zeros((n, env.action_size), env.dtype)
-            state = jax.block_until_ready(step(state, action))
-            compile_s = time.perf_counter() - start
-            rates = []
-            for _ in range(rounds):
-                start = time.perf_counter()
-                state = jax.block_until_ready(step(state, action))
-                wall = time.perf_counter() - start
-                rates.append(n / wall)
-            rate = statistics.median(rates)
-            too_slow = n / rate > max_call
-            rows.append(
-                {
-                    **row,
-                    "compile_s": compile_s,
-                    "env_steps_per_s": rate,
-                    "physics_steps_per_s": rate * env.frame_skip,
-                    "sim_s_per_s": rate * env.dt,
-                    "rounds": rounds,
-                    "device": jax.devices()[0].device_kind,
-                }
-            )
+            command = [sys.executable, __file__, "--worker", dtype, mode, str(n), "--rounds", str(rounds)]
+            try:
+                out = subprocess.run(
+                    command, env=env, check=True, capture_output=True, text=True, cwd=ROOT, timeout=timeout
+                )
+            except subprocess.TimeoutExpired:
+                rows.append({**row, "skipped": f"no result within {timeout:g} s (stalled or too slow)"})
+                reason = "a smaller batch did not finish"
+                continue
+            rows.append(json.loads(out.stdout.strip().splitlines()[-1]))
             print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+            if n / rows[-1]["env_steps_per_s"] > max_call:
+                reason = f"the previous batch took over {max_call:g} s per call"
     return rows
 
 
@@ -163,19 +185,17 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--max-call", type=float, default=20.0, help="skip larger batches past this [s]")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "results" / "bench_batched")
-    parser.add_argument("--worker", choices=["float32", "float64"], help=argparse.SUPPRESS)
+    parser.add_argument("--timeout", type=float, default=600.0, help="per MJX measurement [s]")
+    parser.add_argument("--worker", nargs=3, metavar=("DTYPE", "MODE", "BATCH"), help=argparse.SUPPRESS)
     args = parser.parse_args()
-    if args.worker:  # a subprocess: one dtype, rows as JSON on stdout
-        print(json.dumps(measure_mjx(args.worker, args.sizes, args.rounds, args.max_call)))
+    if args.worker:  # a subprocess: one measurement, its row as JSON on stdout
+        dtype, mode, n = args.worker
+        print(json.dumps(measure_mjx(dtype, mode, int(n), args.rounds)))
         return
     idle = idle_cores()
     rows: list[dict[str, Any]] = []
     for dtype in args.dtypes:
-        env = {**os.environ, "JAX_ENABLE_X64": "1" if dtype == "float64" else "0"}
-        command = [sys.executable, __file__, "--worker", dtype, "--rounds", str(args.rounds)]
-        command += ["--max-call", str(args.max_call), "--sizes", *map(str, args.sizes)]
-        out = subprocess.run(command, env=env, check=True, capture_output=True, text=True, cwd=ROOT)
-        rows += json.loads(out.stdout.strip().splitlines()[-1])
+        rows += run_mjx(dtype, args.sizes, args.rounds, args.max_call, args.timeout)
     rows += measure_c(args.sizes, args.rounds, args.max_call)
     import jax
 

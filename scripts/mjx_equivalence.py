@@ -1,9 +1,12 @@
 """The batched MJX envs against the gymnasium envs, every bicycle, mode and task (float64).
 
-8 seeded episodes of 200 control steps per case, random torques of ±30 % of the action box,
-from the gymnasium env's reset states (:func:`bikesim.mjx.equivalence.compare_envs`).
+8 seeded episodes of 200 control steps per case, random torques of ±30 % of the action box
+at 5 m/s, from the gymnasium env's reset states (:func:`bikesim.mjx.equivalence.compare_envs`);
+with ``--falls``, full-range random torques at 3 m/s, so that episodes end (a termination
+step that differs shows there).
 
-    python scripts/mjx_equivalence.py      # → docs/results/mjx_equivalence.{json,md}
+    python scripts/mjx_equivalence.py           # → docs/results/mjx_equivalence.{json,md}
+    python scripts/mjx_equivalence.py --falls   # → docs/results/mjx_equivalence_falls.{json,md}
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import jax
 
@@ -23,6 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 from validate_vehicles import splice  # noqa: E402
 
+FALL_CASES = [("plain", "exact", "balance"), ("plain", "fast", "balance"), ("unmanned", "exact", "balance")]
 CASES = [
     (b, m, t)
     for b in ("plain", "unmanned")
@@ -33,18 +38,24 @@ CASES = [
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "results" / "mjx_equivalence")
+    parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--falls", action="store_true", help="full-range torques at 3 m/s: episodes end")
     args = parser.parse_args()
+    name = "mjx_equivalence_falls" if args.falls else "mjx_equivalence"
+    out = args.out or ROOT / "docs" / "results" / name
+    options: dict[str, Any] = {"amplitude": 1.0, "target_speed": 3.0} if args.falls else {}
     rows = []
-    for bicycle, mode, task in CASES:
-        rows.append(compare_envs(bicycle, mode, task).as_dict())
+    for bicycle, mode, task in FALL_CASES if args.falls else CASES:
+        rows.append(compare_envs(bicycle, mode, task, **options).as_dict())
         print(json.dumps(rows[-1]), flush=True)
-    args.out.with_suffix(".json").write_text(json.dumps(rows, indent=2) + "\n")
+    out.with_suffix(".json").write_text(json.dumps(rows, indent=2) + "\n")
     lines = [
         "# Batched MJX env vs gymnasium env (float64, CPU)",
         "",
-        "`python scripts/mjx_equivalence.py`: 8 seeded episodes of 200 control steps per case, the same",
-        "seeded random torques (±30 % of the action box) in both, from the gymnasium env's reset states.",
+        f"`python scripts/mjx_equivalence.py{' --falls' if args.falls else ''}`: 8 seeded episodes of 200 "
+        "control steps per case, the same seeded random torques "
+        + ("(the whole action box, at 3 m/s)" if args.falls else "(±30 % of the action box, at 5 m/s)")
+        + " in both, from the gymnasium env's reset states.",
         "",
         "| bicycle | mode | task | max abs obs difference | max abs reward difference "
         "| episodes ended (gymnasium) | termination step differs |",
@@ -55,9 +66,9 @@ def main() -> None:
             f"| {r['bicycle']} | {r['mode']} | {r['task']} | {r['max_obs_error']:.1e} "
             f"| {r['max_reward_error']:.1e} | {r['terminated']} | {r['termination_differs']} |"
         )
-    args.out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    out.with_suffix(".md").write_text("\n".join(lines) + "\n")
     for doc in (ROOT / "README.md", ROOT / "docs" / "mjx.md"):
-        splice(doc, "mjx-equivalence", "\n".join(lines), Path(__file__).name)
+        splice(doc, name.replace("_", "-"), "\n".join(lines), Path(__file__).name)
     print("\n".join(lines))
 
 

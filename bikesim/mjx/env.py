@@ -71,7 +71,9 @@ class BatchedBicycleEnv:
     bicycle.  ``State.metrics`` holds each reward term (``reward_<term>``); ``State.info``
     the simulation time and ``diverged`` (a non-finite state: the episode ends, the
     observation is the last finite one, as the gymnasium env does).  Episodes do not end
-    by time here: a time limit is the trainer's wrapper (Brax's ``EpisodeWrapper``).
+    by time here: a time limit is the trainer's wrapper (Brax's ``EpisodeWrapper``).  A
+    chosen initial state (the gymnasium env's ``reset(options={"initial_state": ...})``) is
+    :meth:`~bikesim.mjx.physics.BatchedPhysics.upright` and :meth:`from_gymnasium`.
     """
 
     #: The gymnasium environment whose definitions this one evaluates.

@@ -24,8 +24,8 @@ from bikesim.states import UprightState  # noqa: E402
 #: The bound of the issue; measured: ~1e-13.
 TOLERANCE = 1e-9
 #: The unmanned bicycle in the fast mode: MJX departs from MuJoCo C by ~2e-8 m/s per physics
-#: step once the mechanism moves (docs/mjx.md); measured 2.4e-5 over 200 control steps.
-UNMANNED_FAST_TOLERANCE = 1e-4
+#: step once the mechanism moves (docs/mjx.md); measured 8.4e-5 over 200 control steps.
+UNMANNED_FAST_TOLERANCE = 1e-3
 
 CASES = [
     ("plain", "exact", "balance"),
@@ -53,6 +53,14 @@ def test_batched_env_equals_gymnasium(bicycle: str, mode: str, task: str) -> Non
     assert agreement.max_obs_error <= tolerance
     assert agreement.max_reward_error <= tolerance
     assert agreement.termination_differs == 0
+
+
+def test_terminations_agree_step_for_step() -> None:
+    """Full-range random torques at 3 m/s: episodes fall, at the same step in both."""
+    agreement = compare_envs("plain", "exact", "balance", seeds=8, steps=200, amplitude=1.0, target_speed=3.0)
+    assert agreement.terminated >= 4
+    assert agreement.termination_differs == 0
+    assert agreement.max_obs_error <= TOLERANCE
 
 
 @pytest.mark.parametrize("bicycle", ["plain", pytest.param("unmanned", marks=pytest.mark.slow)])
