@@ -67,8 +67,9 @@ def main() -> None:
             f"| {r['max_reward_error']:.1e} | {r['terminated']} | {r['termination_differs']} |"
         )
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")
-    for doc in (ROOT / "README.md", ROOT / "docs" / "mjx.md"):
-        splice(doc, name.replace("_", "-"), "\n".join(lines), Path(__file__).name)
+    if not args.falls:
+        for doc in (ROOT / "README.md", ROOT / "docs" / "mjx.md"):
+            splice(doc, "mjx-equivalence", "\n".join(lines), Path(__file__).name)
     print("\n".join(lines))
 
 
