@@ -183,6 +183,12 @@ def simulate(
         ys.append(y[None, :].copy())
         ms.append(np.array([current], dtype=np.int64))
         mode = _switch(p, y[3:6], delta(t0), delta_rate(t0), force(t0), current, k_hit, slip_tol)
+        slips = slip_jacobians(p, delta(t0)) @ y[3:6]
+        other = 1 - k_hit
+        if current[other] != ROLLING and mode[other] != ROLLING and abs(slips[other]) <= slip_tol:
+            # The other axle's slip reached zero at the same instant (its event may fall a
+            # rounding error later and not be reported): Coulomb's law at both axles at once.
+            mode = select_mode(p, y[3:6], delta(t0), delta_rate(t0), force(t0), slip_tol)
         y[3:6] = _project(p, y[3:6], delta(t0), mode)
         switches.append((t0, mode))
         if len(switches) > max_switches:

@@ -56,11 +56,13 @@ def test_batched_env_equals_gymnasium(bicycle: str, mode: str, task: str) -> Non
 
 
 def test_terminations_agree_step_for_step() -> None:
-    """Full-range random torques at 3 m/s: episodes fall, at the same step in both."""
+    """Full-range random torques at 3 m/s: episodes fall, at the same step in both.  A falling
+    bicycle amplifies round-off exponentially (measured: 1.4e-7 in the observations by the
+    fall), so the bound here is 1e-6."""
     agreement = compare_envs("plain", "exact", "balance", seeds=8, steps=200, amplitude=1.0, target_speed=3.0)
     assert agreement.terminated >= 4
     assert agreement.termination_differs == 0
-    assert agreement.max_obs_error <= TOLERANCE
+    assert agreement.max_obs_error <= 1e-6
 
 
 @pytest.mark.parametrize("bicycle", ["plain", pytest.param("unmanned", marks=pytest.mark.slow)])
