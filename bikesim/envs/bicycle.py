@@ -29,6 +29,9 @@ from bikesim.states import UprightState
 FloatArray = NDArray[np.float64]
 #: ``info`` key of each reward term.
 _REWARD_KEYS = {k: f"reward_{k}" for k in ("alive", "lean", "speed", "heading", "progress", "effort")}
+#: Scale of each initial-state noise (speed [m/s], lean, steer [rad], lean rate, steer rate
+#: [rad/s]): a reset draws uniformly in ± reset_noise_scale × these.
+RESET_NOISE = (0.1, 0.02, 0.02, 0.1, 0.1)
 
 
 class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
@@ -234,7 +237,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     ) -> tuple[FloatArray, dict]:
         super().reset(seed=seed)
         rng = self.np_random
-        noise = self.reset_noise_scale * rng.uniform(-1.0, 1.0, 5) * np.array([0.1, 0.02, 0.02, 0.1, 0.1])
+        noise = self.reset_noise_scale * rng.uniform(-1.0, 1.0, 5) * np.array(RESET_NOISE)
         speed = self.initial_speed + noise[0]
         state = initial_state_option(options, self.fall_lean) or UprightState(
             speed=speed, lean=noise[1], steer=noise[2], lean_rate=noise[3], steer_rate=noise[4]

@@ -24,7 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 from mujoco import mjx
 
-from bikesim.envs.bicycle import BicycleEnv
+from bikesim.envs.bicycle import RESET_NOISE, BicycleEnv
 from bikesim.envs.observations import bicycle_observation
 from bikesim.envs.tasks import (
     HEADING_STEPS,
@@ -45,9 +45,6 @@ from bikesim.mjx.state import PipelineState, State
 
 #: The task formulas' operations on JAX arrays.
 JAX_OPS = ArrayOps(jnp.atan2, jnp.hypot, jnp.where)
-#: Scale of each initial-state noise (speed, lean, steer, lean rate, steer rate), as
-#: ``BicycleEnv.reset``: uniform in ± reset_noise_scale × these.
-_RESET_NOISE = (0.1, 0.02, 0.02, 0.1, 0.1)
 _REWARD_TERMS = ("alive", "lean", "speed", "heading", "progress", "effort")
 
 
@@ -135,7 +132,7 @@ class BatchedBicycleEnv:
         noise = (
             self.reset_noise_scale
             * jax.random.uniform(key, (5,), self.dtype, -1.0, 1.0)
-            * jnp.asarray(_RESET_NOISE, self.dtype)
+            * jnp.asarray(RESET_NOISE, self.dtype)
         )
         return self.initial_speed + noise[0], noise[1], noise[2], noise[3], noise[4]
 

@@ -37,7 +37,7 @@ from bikesim.conventions import (
     yaw_roll_pitch_from_matrix,
     yaw_roll_pitch_rates,
 )
-from bikesim.mjx.rolling import Rolling, RollingLayout, constraint_forces
+from bikesim.mjx.rolling import Rolling, RollingLayout, constraint_forces, lowest_rim_point
 from bikesim.mjx.tilt import TiltRealization
 from bikesim.model import names
 from bikesim.model.bicycle import FRAME_CONTYPE
@@ -283,12 +283,7 @@ class BatchedPhysics:
 
         def heights(pz: jax.Array) -> jax.Array:
             d = mjx.kinematics(m, d0.replace(qpos=pose(pz)))
-            out = []
-            for body, radius in layout.wheels:
-                axle = d.xmat[body][:, 1]
-                down = axle[2] * axle - jnp.array([0.0, 0.0, 1.0], self.dtype)
-                out.append(d.xpos[body][2] + radius * down[2] / jnp.sqrt(down @ down))
-            return jnp.stack(out)
+            return jnp.stack([lowest_rim_point(d, body, radius)[0][2] for body, radius in layout.wheels])
 
         def newton(_: int, pz: jax.Array) -> jax.Array:
             return pz - jnp.linalg.solve(jax.jacfwd(heights)(pz), heights(pz))
@@ -305,16 +300,10 @@ class BatchedPhysics:
                 body_rate_from_yaw_roll_pitch_rates(angles, (unit[0], unit[1], unit[2]), jnp)
             )
         G = G.at[self._rear_v, 6].set(1.0).at[self._steer_v, 7].set(1.0).at[self._front_v, 8].set(1.0)
-        J = jnp.concatenate([mjx.jac(m, d, self._contact_point(d, b, r), b)[0].T for b, r in layout.wheels])
+        J = jnp.concatenate([mjx.jac(m, d, lowest_rim_point(d, b, r)[0], b)[0].T for b, r in layout.wheels])
         JG = J @ G
         known, unknown = [4, 7, 6], [0, 1, 2, 3, 5, 8]
         u_known = jnp.stack([lean_rate, steer_rate, speed / self.rR]).astype(self.dtype)
         u_unknown = jnp.linalg.solve(JG[:, unknown], -JG[:, known] @ u_known)
         u = jnp.zeros(9, self.dtype).at[jnp.array(known)].set(u_known).at[jnp.array(unknown)].set(u_unknown)
         return mjx.fwd_position(m, d.replace(qvel=G @ u))
-
-    @staticmethod
-    def _contact_point(d: mjx.Data, body: int, radius: float) -> jax.Array:
-        axle = d.xmat[body][:, 1]
-        down = axle[2] * axle - jnp.array([0.0, 0.0, 1.0], axle.dtype)
-        return d.xpos[body] + radius * down / jnp.sqrt(down @ down)

@@ -71,15 +71,22 @@ def _point_rows(m: mjx.Model, d: mjx.Data, point: jax.Array, body: int) -> tuple
     return jacp.T, jacr.T, jdot.T
 
 
+def lowest_rim_point(d: mjx.Data, body: int, radius: float) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """A wheel's knife-edge contact point p = c + r u, u = unit(−n + (n·a) a), with u and
+    |−n + (n·a) a| (its flatness; below :data:`FLAT` u is kept finite, the wheel released)."""
+    axle = d.xmat[body][:, 1]
+    down = axle[2] * axle - jnp.array([0.0, 0.0, 1.0], dtype=axle.dtype)
+    norm = jnp.sqrt(down @ down)
+    u = down / jnp.maximum(norm, FLAT)
+    return d.xpos[body] + radius * u, u, norm
+
+
 def _wheel_rows(m: mjx.Model, d: mjx.Data, body: int, radius: float) -> tuple[jax.Array, ...]:
     """Rows, bias, velocity, height, flatness of one wheel (the callback's wheel_rows)."""
     c = d.xpos[body]
     axle = d.xmat[body][:, 1]
-    down = axle[2] * axle - jnp.array([0.0, 0.0, 1.0], dtype=axle.dtype)
-    norm = jnp.sqrt(down @ down)
-    safe = jnp.maximum(norm, FLAT)  # a flat wheel's rows are masked; keep them finite
-    u = down / safe
-    p = c + radius * u
+    p, u, norm = lowest_rim_point(d, body, radius)
+    safe = jnp.maximum(norm, FLAT)
     J, jacr, jdot = _point_rows(m, d, p, body)
     omega = jacr @ d.qvel
     v = J @ d.qvel
