@@ -8,9 +8,13 @@ and simulated seconds per wall second it means, and beside them ``mujoco.rollout
 same model on every core (the exact mode with its native callback), the same physics.
 A batch is skipped once the previous one took longer than ``--max-call`` seconds per call
 (it is then recorded as skipped, with the reason).  Each MJX measurement runs in a
-subprocess of its own, since JAX's 64-bit mode is chosen per process and a run that stalls
-(JAX's CPU runtime has been seen to stop, waiting on a buffer) is killed after ``--timeout``
-seconds and recorded as such.
+subprocess of its own, since JAX's 64-bit mode is chosen per process; one that gives no
+result within ``--timeout`` seconds, or fails (out of memory), is recorded as such.
+
+The workers run with ``XLA_FLAGS=--xla_cpu_enable_concurrency_optimized_scheduler=false``
+(:mod:`bikesim.mjx.cpu`; ``--keep-xla-scheduler`` leaves XLA's default): with XLA:CPU's
+concurrency-optimized scheduler a step of 1024 envs or more never returned here.  The flag
+concerns the CPU backend only.
 
     python scripts/bench_batched.py                 # → docs/results/bench_batched.{json,md}
     python scripts/bench_batched.py --sizes 1 1024 65536 --max-call 60   # an accelerator
@@ -32,7 +36,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 from validate_vehicles import splice  # noqa: E402
 
-SIZES = (1, 16, 256, 4096, 65536)
+from bikesim.mjx.cpu import SCHEDULER_FLAG, disable_concurrency_optimized_scheduler  # noqa: E402
+
+SIZES = (1, 64, 1024, 4096, 16384, 65536)
 MODES = ("exact", "fast")
 
 
@@ -71,13 +77,15 @@ def measure_mjx(dtype: str, mode: str, n: int, rounds: int) -> dict[str, Any]:
 
 
 def run_mjx(
-    dtype: str, sizes: list[int], rounds: int, max_call: float, timeout: float
+    dtype: str, sizes: list[int], rounds: int, max_call: float, timeout: float, keep_scheduler: bool
 ) -> list[dict[str, Any]]:
     """Each (mode, batch size) in a subprocess of its own (JAX's 64-bit mode is chosen per
     process; a stalled run — JAX's CPU runtime has been seen to stop waiting on a buffer — is
     killed after ``timeout`` s and recorded)."""
     rows: list[dict[str, Any]] = []
     env = {**os.environ, "JAX_ENABLE_X64": "1" if dtype == "float64" else "0"}
+    if not keep_scheduler:
+        disable_concurrency_optimized_scheduler(env)
     for mode in MODES:
         reason = None
         for n in sizes:
@@ -93,6 +101,11 @@ def run_mjx(
             except subprocess.TimeoutExpired:
                 rows.append({**row, "skipped": f"no result within {timeout:g} s (stalled or too slow)"})
                 reason = "a smaller batch did not finish"
+                continue
+            except subprocess.CalledProcessError as error:
+                last = (error.stderr or "").strip().splitlines()[-1:] or [f"exit status {error.returncode}"]
+                rows.append({**row, "skipped": f"failed: {last[0][:120]}"})
+                reason = "a smaller batch failed"
                 continue
             rows.append(json.loads(out.stdout.strip().splitlines()[-1]))
             print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
@@ -185,7 +198,12 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--max-call", type=float, default=20.0, help="skip larger batches past this [s]")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "results" / "bench_batched")
-    parser.add_argument("--timeout", type=float, default=600.0, help="per MJX measurement [s]")
+    parser.add_argument("--timeout", type=float, default=900.0, help="per MJX measurement [s]")
+    parser.add_argument(
+        "--keep-xla-scheduler",
+        action="store_true",
+        help=f"run MJX without {SCHEDULER_FLAG} (large batches stalled on the CPU without it)",
+    )
     parser.add_argument("--worker", nargs=3, metavar=("DTYPE", "MODE", "BATCH"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:  # a subprocess: one measurement, its row as JSON on stdout
@@ -195,7 +213,7 @@ def main() -> None:
     idle = idle_cores()
     rows: list[dict[str, Any]] = []
     for dtype in args.dtypes:
-        rows += run_mjx(dtype, args.sizes, args.rounds, args.max_call, args.timeout)
+        rows += run_mjx(dtype, args.sizes, args.rounds, args.max_call, args.timeout, args.keep_xla_scheduler)
     rows += measure_c(args.sizes, args.rounds, args.max_call)
     import jax
 
@@ -205,6 +223,8 @@ def main() -> None:
         "idle_cores_before": round(idle, 1),
         "jax": jax.__version__,
         "solver_tolerance_mjx": 1e-6,
+        "xla_flags": "" if args.keep_xla_scheduler else SCHEDULER_FLAG,
+        "rounds": args.rounds,
     }
     args.out.with_suffix(".json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
     lines = [
@@ -213,7 +233,9 @@ def main() -> None:
         f"`python scripts/bench_batched.py` — JAX device: {meta['jax_device']}; {meta['cpu_count']} cores, "
         f"{meta['idle_cores_before']} idle before the run (1-minute load); jax {meta['jax']}.",
         "`Bicycle-v0` defaults per mode (exact 5 ms × 4, fast 0.25 ms × 80 per 20 ms env step); MJX with",
-        "the Newton tolerance 1e-6; medians of the rounds after compiling.",
+        f"the Newton tolerance 1e-6 (its float32 accuracy: `docs/results/mjx_float32.md`); medians of "
+        f"{args.rounds} rounds after compiling"
+        + ("; XLA's default flags." if args.keep_xla_scheduler else f"; `XLA_FLAGS={SCHEDULER_FLAG}`."),
         "",
         *table(rows),
     ]

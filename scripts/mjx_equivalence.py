@@ -27,13 +27,17 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 from validate_vehicles import splice  # noqa: E402
 
+#: A Newton tolerance below every solver stop's round-off noise: both engines then take the
+#: same iterations (at the model's 1e-10, the stiff loop closure of the unmanned bicycle's
+#: fast mode makes a stop land one iteration apart in a few steps).
+TIGHT_TOLERANCE = 1e-14
 FALL_CASES = [("plain", "exact", "balance"), ("plain", "fast", "balance"), ("unmanned", "exact", "balance")]
 CASES = [
-    (b, m, t)
+    (b, m, t, None)
     for b in ("plain", "unmanned")
     for m in ("exact", "fast")
     for t in ("balance", "heading", "path")
-]
+] + [("unmanned", "fast", t, TIGHT_TOLERANCE) for t in ("balance", "heading", "path")]
 
 
 def main() -> None:
@@ -45,8 +49,9 @@ def main() -> None:
     out = args.out or ROOT / "docs" / "results" / name
     options: dict[str, Any] = {"amplitude": 1.0, "target_speed": 3.0} if args.falls else {}
     rows = []
-    for bicycle, mode, task in FALL_CASES if args.falls else CASES:
-        rows.append(compare_envs(bicycle, mode, task, **options).as_dict())
+    cases = [(*case, None) for case in FALL_CASES] if args.falls else CASES
+    for bicycle, mode, task, tolerance in cases:
+        rows.append(compare_envs(bicycle, mode, task, solver_tolerance=tolerance, **options).as_dict())
         print(json.dumps(rows[-1]), flush=True)
     out.with_suffix(".json").write_text(json.dumps(rows, indent=2) + "\n")
     lines = [
@@ -57,13 +62,14 @@ def main() -> None:
         + ("(the whole action box, at 3 m/s)" if args.falls else "(±30 % of the action box, at 5 m/s)")
         + " in both, from the gymnasium env's reset states.",
         "",
-        "| bicycle | mode | task | max abs obs difference | max abs reward difference "
+        "| bicycle | mode | task | Newton tolerance | max abs obs difference | max abs reward difference "
         "| episodes ended (gymnasium) | termination step differs |",
-        "|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
-            f"| {r['bicycle']} | {r['mode']} | {r['task']} | {r['max_obs_error']:.1e} "
+            f"| {r['bicycle']} | {r['mode']} | {r['task']} | {r['solver_tolerance']:.0e} "
+            f"| {r['max_obs_error']:.1e} "
             f"| {r['max_reward_error']:.1e} | {r['terminated']} | {r['termination_differs']} |"
         )
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")

@@ -351,7 +351,8 @@ def report(base: Path, meta: dict[str, Any], sb3: dict[str, Any], png: Path, com
         "# PPO on MJX with Brax: balance at 3 m/s",
         "",
         f"`{command}` (brax {meta['versions']['brax']}, jax {meta['versions']['jax']}, "
-        f"{meta['device']}, {meta['cores']} cores shared with other work).",
+        f"{meta['device']}, {meta['cores']} cores, {meta['idle_cores_before']} idle before the run "
+        f"(1-minute load); `XLA_FLAGS={meta['xla_flags']}`).",
         "",
         "| trainer | env steps | wall time total | wall time to 100 % "
         "| success (100 seeded gymnasium episodes) | cores |",
@@ -415,8 +416,14 @@ def report(base: Path, meta: dict[str, Any], sb3: dict[str, Any], png: Path, com
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     base = resolve(args.out)
+    idle = max(0.0, (os.cpu_count() or 1) - os.getloadavg()[0])  # before the run: 1-minute load
+    from bikesim.mjx.cpu import disable_concurrency_optimized_scheduler
+
+    xla_flags = disable_concurrency_optimized_scheduler()  # before JAX's first computation
     command = "python scripts/train_mjx_ppo.py " + shlex.join(sys.argv[1:] if argv is None else argv)
     params, meta = train(args)
+    meta["idle_cores_before"] = round(idle, 1)
+    meta["xla_flags"] = xla_flags
     save(base, params, meta)
     print(
         f"trained {meta['training']['timesteps']} steps in {meta['training']['wall_seconds']:.0f} s",

@@ -37,6 +37,8 @@ class Agreement:
     task: str
     seeds: int
     steps: int
+    solver_tolerance: float
+    """The Newton tolerance both engines solved to."""
     max_obs_error: float
     max_reward_error: float
     termination_differs: int
@@ -60,13 +62,16 @@ def compare_envs(
     seeds: int = 8,
     steps: int = 200,
     amplitude: float = 0.3,
+    solver_tolerance: float | None = None,
     **kwargs: Any,
 ) -> Agreement:
     """Run ``seeds`` episodes of ``steps`` control steps in both backends (random torques
-    uniform in ± ``amplitude`` × the action box, seeded) and compare them."""
+    uniform in ± ``amplitude`` × the action box, seeded) and compare them; with
+    ``solver_tolerance``, both engines' Newton solvers stop at that tolerance instead of the
+    model's (``None``)."""
     gym_class, batched_class = BICYCLES[bicycle]
     kwargs = {"mode": mode, "task": task, "target_speed": 5.0, **kwargs}
-    batched = batched_class(**kwargs)
+    batched = batched_class(solver_tolerance=solver_tolerance, **kwargs)
     actions = np.random.default_rng(7).uniform(-amplitude, amplitude, (seeds, steps, batched.action_size))
     actions *= batched.action_high
     obs = np.full((seeds, steps, batched.observation_size), np.nan)
@@ -75,6 +80,8 @@ def compare_envs(
     starts = []
     for seed in range(seeds):
         env = gym_class(**kwargs)
+        if solver_tolerance is not None:
+            env.sim.model.opt.tolerance = solver_tolerance
         env.reset(seed=seed)
         starts.append(batched.from_gymnasium(env))
         for k in range(steps):
@@ -102,6 +109,7 @@ def compare_envs(
         task=task,
         seeds=seeds,
         steps=steps,
+        solver_tolerance=float(batched.physics.mj_model.opt.tolerance),
         max_obs_error=float(np.max(np.abs(got_obs[ran] - obs[ran]))),
         max_reward_error=float(np.max(np.abs(got_reward[ran] - rewards[ran]))),
         termination_differs=int(np.sum(got_end != end)),

@@ -4,8 +4,10 @@
 from the parameter set, in its contact mode, with its timestep and solver settings — puts
 the model on the device (``mjx.put_model``) and steps it functionally:
 
-* **fast** mode: ``mjx.step`` as it is (MuJoCo's soft tyre contacts; every feature of the
-  fast model is one MJX has);
+* **fast** mode: MJX's forward dynamics and its ``implicitfast`` integrator, as ``mjx.step``
+  (MuJoCo's soft tyre contacts; every feature of the fast model is one MJX has), with one
+  term added that MuJoCo C has and MJX lacks: the J̇v of the unmanned bicycle's loop-closure
+  ``connect`` (:mod:`bikesim.mjx.equality`);
 * **exact** mode: MJX has no hook inside a step, so the step is composed here from MJX's
   stages — position, velocity, actuation, the unconstrained acceleration, then the
   knife-edge forces of :mod:`bikesim.mjx.rolling` added to ``qfrc_passive`` exactly where
@@ -37,6 +39,7 @@ from bikesim.conventions import (
     yaw_roll_pitch_from_matrix,
     yaw_roll_pitch_rates,
 )
+from bikesim.mjx.equality import ConnectBias
 from bikesim.mjx.rolling import Rolling, RollingLayout, constraint_forces, lowest_rim_point
 from bikesim.mjx.tilt import TiltRealization
 from bikesim.model import names
@@ -97,6 +100,9 @@ class BatchedPhysics:
             mj.opt.iterations = solver_iterations
         self.mj_model = mj
         self.model = mjx.put_model(mj)
+        if self.mode != "exact" and mj.opt.integrator != mujoco.mjtIntegrator.mjINT_IMPLICITFAST:
+            raise ValueError(f"opt.integrator: the fast mode steps implicitfast, got {mj.opt.integrator}")
+        self._connect_bias = ConnectBias(mj)
         self.layout = RollingLayout.from_constraints(sim.constraints)
         self.timestep = float(mj.opt.timestep)
         self.rR = float(sim.params.rR)
@@ -141,21 +147,29 @@ class BatchedPhysics:
     def forward(self, d: mjx.Data) -> mjx.Data:
         """Forward dynamics of the state in ``d`` (with the rolling constraints in the exact
         mode)."""
-        return self._exact_forward(d)[0] if self.mode == "exact" else mjx.forward(self.model, d)
+        return self._exact_forward(d)[0] if self.mode == "exact" else self._fast_forward(d)
+
+    def _smooth_forward(self, d: mjx.Data) -> mjx.Data:
+        """Position, velocity (with C's connect J̇v) and actuation stages, and the
+        unconstrained acceleration."""
+        m = self.model
+        d = mjx.fwd_velocity(m, mjx.fwd_position(m, d))
+        d = self._connect_bias.apply(m, d)
+        return mjx.fwd_acceleration(m, mjx.fwd_actuation(m, d))
+
+    def _solve(self, d: mjx.Data) -> mjx.Data:
+        """MuJoCo's constraint solve (the unconstrained acceleration where no row is)."""
+        return d.replace(qacc=d.qacc_smooth) if d._impl.efc_J.size == 0 else mjx.solve(self.model, d)
+
+    def _fast_forward(self, d: mjx.Data) -> mjx.Data:
+        return self._solve(self._smooth_forward(d))
 
     def _exact_forward(self, d: mjx.Data) -> tuple[mjx.Data, Rolling]:
         m = self.model
-        d = mjx.fwd_position(m, d)
-        d = mjx.fwd_velocity(m, d)
-        d = mjx.fwd_actuation(m, d)
-        d = mjx.fwd_acceleration(m, d)  # qacc_smooth: the unconstrained acceleration
+        d = self._smooth_forward(d)  # qacc_smooth: the unconstrained acceleration
         force, rolling = constraint_forces(m, d, self.layout)
         d = mjx.fwd_acceleration(m, d.replace(qfrc_passive=d.qfrc_passive + force))
-        if d._impl.efc_J.size == 0:
-            d = d.replace(qacc=d.qacc_smooth)
-        else:
-            d = mjx.solve(m, d)
-        return d, rolling
+        return self._solve(d), rolling
 
     def step(self, d: mjx.Data) -> mjx.Data:
         """One physics step with the controls in ``d.ctrl`` (the unmanned bicycle's tilt
@@ -163,7 +177,7 @@ class BatchedPhysics:
         if self.tilt is not None:
             d = self.tilt.apply(d)[0]
         if self.mode != "exact":
-            return mjx.step(self.model, d)
+            return mjx.implicit(self.model, self._fast_forward(d))
         return self._rk4(d)
 
     def control_step(self, d: mjx.Data, ctrl: jax.Array, nstep: int) -> mjx.Data:

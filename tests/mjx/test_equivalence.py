@@ -5,7 +5,9 @@ exact mode; the rest, the fast mode's 80 physics steps per control step among th
 slow suite), 8 seeded episodes of 200 control steps with the same seeded actions: the
 observations, rewards and terminations of ``BatchedBicycleEnv`` (jit and vmap over the 8)
 equal the gymnasium env's to 1e-9, from its reset states (:mod:`bikesim.mjx.equivalence`).
-Skipped without the ``mjx`` extra.
+The unmanned bicycle's fast mode is compared with both Newton solvers at 1e-14: at the
+model's 1e-10 its stiff loop closure lets a solver stop land an iteration apart in a few
+steps (measured 3.2e-8; ``docs/mjx.md``).  Skipped without the ``mjx`` extra.
 """
 
 from __future__ import annotations
@@ -21,11 +23,10 @@ from bikesim.mjx.env import BatchedBicycleEnv  # noqa: E402
 from bikesim.mjx.equivalence import BICYCLES, compare_envs  # noqa: E402
 from bikesim.states import UprightState  # noqa: E402
 
-#: The bound of the issue; measured: ~1e-13.
+#: The bound of the issue; measured: ~1e-13, ~1e-11 for the unmanned bicycle's fast mode.
 TOLERANCE = 1e-9
-#: The unmanned bicycle in the fast mode: MJX departs from MuJoCo C by ~2e-8 m/s per physics
-#: step once the mechanism moves (docs/mjx.md); measured 8.4e-5 over 200 control steps.
-UNMANNED_FAST_TOLERANCE = 1e-3
+#: Both engines' Newton tolerance for the unmanned bicycle's fast mode.
+UNMANNED_FAST_SOLVER_TOLERANCE = 1e-14
 
 CASES = [
     ("plain", "exact", "balance"),
@@ -41,6 +42,7 @@ CASES = [
             ("unmanned", "exact", "heading"),
             ("unmanned", "exact", "path"),
             ("unmanned", "fast", "balance"),
+            ("unmanned", "fast", "heading"),
         )
     ),
 ]
@@ -48,10 +50,10 @@ CASES = [
 
 @pytest.mark.parametrize(("bicycle", "mode", "task"), CASES)
 def test_batched_env_equals_gymnasium(bicycle: str, mode: str, task: str) -> None:
-    agreement = compare_envs(bicycle, mode, task, seeds=8, steps=200)
-    tolerance = UNMANNED_FAST_TOLERANCE if (bicycle, mode) == ("unmanned", "fast") else TOLERANCE
-    assert agreement.max_obs_error <= tolerance
-    assert agreement.max_reward_error <= tolerance
+    solver = UNMANNED_FAST_SOLVER_TOLERANCE if (bicycle, mode) == ("unmanned", "fast") else None
+    agreement = compare_envs(bicycle, mode, task, seeds=8, steps=200, solver_tolerance=solver)
+    assert agreement.max_obs_error <= TOLERANCE
+    assert agreement.max_reward_error <= TOLERANCE
     assert agreement.termination_differs == 0
 
 
