@@ -12,9 +12,9 @@ subprocess of its own, since JAX's 64-bit mode is chosen per process; one that g
 result within ``--timeout`` seconds, or fails (out of memory), is recorded as such.
 
 The workers run with ``XLA_FLAGS=--xla_cpu_enable_concurrency_optimized_scheduler=false``
-(:mod:`bikesim.mjx.cpu`; ``--keep-xla-scheduler`` leaves XLA's default): with XLA:CPU's
-concurrency-optimized scheduler a step of 1024 envs or more never returned here.  The flag
-concerns the CPU backend only.
+(:mod:`bikesim.mjx.cpu`; ``--keep-xla-scheduler`` leaves XLA's default): without it a step
+of 1024 envs or more can hang on the CPU, a race in XLA's runtime
+(``docs/results/mjx_cpu_stall.md``).  The flag concerns the CPU backend only.
 
     python scripts/bench_batched.py                 # → docs/results/bench_batched.{json,md}
     python scripts/bench_batched.py --sizes 1 1024 65536 --max-call 60   # an accelerator

@@ -23,9 +23,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-from bikesim.mjx.cpu import SCHEDULER_FLAG
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+from validate_vehicles import splice  # noqa: E402
+
+from bikesim.mjx.cpu import SCHEDULER_FLAG  # noqa: E402
 
 #: (name, environment variables added to the worker's).
 SETTINGS: tuple[tuple[str, dict[str, str]], ...] = (
@@ -125,6 +127,7 @@ def main() -> None:
         done = f"{r['steps_done']} / {r['steps']}"
         lines.append(f"| {r['setting']} | {r['dtype']} | {done} | {verdict} | {median} |")
     args.out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    splice(ROOT / "docs" / "mjx.md", "mjx-cpu-stall", "\n".join(lines), Path(__file__).name)
     print("\n".join(lines))
 
 

@@ -1,13 +1,13 @@
 """JAX's CPU backend: the XLA flag under which large batched steps do not stall.
 
-With XLA:CPU's concurrency-optimized HLO scheduler (its default), a jitted, vmapped bicycle
-step of 1024 envs or more did not return on a 2-core machine (jax 0.10.2): every thread
-asleep, one pool worker waiting in ``CpuPjRtRawLoadedExecutable::Execute`` for work that no
-thread runs (gdb).  Single-threaded Eigen (``--xla_cpu_multi_thread_eigen=false``) and
-synchronous dispatch did not avoid it; ``--xla_cpu_enable_concurrency_optimized_scheduler=false``
-did in every run since (``docs/mjx.md``).  XLA reads the flags when JAX creates its CPU
-backend, so :func:`disable_concurrency_optimized_scheduler` must run before JAX's first
-computation.  The flag concerns the CPU backend only.
+A jitted, vmapped bicycle step of 1024 envs or more can hang on JAX's CPU backend (jax
+0.10.2, a 2-core machine): every thread asleep, one pool worker waiting in
+``CpuPjRtRawLoadedExecutable::Execute`` for work that no thread runs (gdb).  It is a race;
+XLA's defaults, single-threaded Eigen and synchronous dispatch each stalled in some runs,
+``--xla_cpu_enable_concurrency_optimized_scheduler=false`` in none
+(``docs/results/mjx_cpu_stall.md``, ``docs/mjx.md``).  XLA reads the flags when JAX creates
+its CPU backend, so :func:`disable_concurrency_optimized_scheduler` must run before JAX's
+first computation.  The flag concerns the CPU backend only.
 """
 
 from __future__ import annotations
