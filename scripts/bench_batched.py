@@ -3,7 +3,7 @@
 For each contact mode at the env defaults (``Bicycle-v0``: exact 5 ms × 4, fast 0.25 ms × 80
 per 20 ms control step), each dtype and each batch size from 1 to 65,536, the environment
 steps per wall second of ``jax.jit(jax.vmap(BatchedBicycleEnv.step))`` (zero actions from
-seeded resets; the median of interleaved rounds after compiling), with the physics steps
+seeded resets; the median of consecutive rounds after compiling), with the physics steps
 and simulated seconds per wall second it means, and beside them ``mujoco.rollout`` of the
 same model on every core (the exact mode with its native callback), the same physics.
 A batch is skipped once the previous one took longer than ``--max-call`` seconds per call
@@ -37,6 +37,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from validate_vehicles import splice  # noqa: E402
 
 from bikesim.mjx.cpu import SCHEDULER_FLAG, disable_concurrency_optimized_scheduler  # noqa: E402
+from bikesim.validation.speed import idle_cores  # noqa: E402
 
 SIZES = (1, 64, 1024, 4096, 16384, 65536)
 MODES = ("exact", "fast")
@@ -80,8 +81,7 @@ def run_mjx(
     dtype: str, sizes: list[int], rounds: int, max_call: float, timeout: float, keep_scheduler: bool
 ) -> list[dict[str, Any]]:
     """Each (mode, batch size) in a subprocess of its own (JAX's 64-bit mode is chosen per
-    process; a stalled run — JAX's CPU runtime has been seen to stop waiting on a buffer — is
-    killed after ``timeout`` s and recorded)."""
+    process; a run that stalls is killed after ``timeout`` s and recorded)."""
     rows: list[dict[str, Any]] = []
     env = {**os.environ, "JAX_ENABLE_X64": "1" if dtype == "float64" else "0"}
     if not keep_scheduler:
@@ -167,11 +167,6 @@ def measure_c(sizes: list[int], rounds: int, max_call: float) -> list[dict[str, 
     return rows
 
 
-def idle_cores() -> float:
-    """Cores idle before the run: the core count less the 1-minute load average."""
-    return max(0.0, (os.cpu_count() or 1) - os.getloadavg()[0])
-
-
 def table(rows: list[dict[str, Any]]) -> list[str]:
     lines = [
         "| engine | dtype | mode | batch | env steps/s | physics steps/s | simulated s / wall s "
@@ -231,7 +226,7 @@ def main() -> None:
         "# Batched stepping: MJX beside MuJoCo C",
         "",
         f"`python scripts/bench_batched.py` — JAX device: {meta['jax_device']}; {meta['cpu_count']} cores, "
-        f"{meta['idle_cores_before']} idle before the run (1-minute load); jax {meta['jax']}.",
+        f"{meta['idle_cores_before']} idle before the run (/proc/stat over 1 s); jax {meta['jax']}.",
         "`Bicycle-v0` defaults per mode (exact 5 ms × 4, fast 0.25 ms × 80 per 20 ms env step); MJX with",
         f"the Newton tolerance 1e-6 (its float32 accuracy: `docs/results/mjx_float32.md`); medians of "
         f"{args.rounds} rounds after compiling"

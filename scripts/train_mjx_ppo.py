@@ -352,7 +352,7 @@ def report(base: Path, meta: dict[str, Any], sb3: dict[str, Any], png: Path, com
         "",
         f"`{command}` (brax {meta['versions']['brax']}, jax {meta['versions']['jax']}, "
         f"{meta['device']}, {meta['cores']} cores, {meta['idle_cores_before']} idle before the run "
-        f"(1-minute load); `XLA_FLAGS={meta['xla_flags']}`).",
+        f"(/proc/stat over 1 s); `XLA_FLAGS={meta['xla_flags']}`).",
         "",
         "| trainer | env steps | wall time total | wall time to 100 % "
         "| success (100 seeded gymnasium episodes) | cores |",
@@ -416,8 +416,10 @@ def report(base: Path, meta: dict[str, Any], sb3: dict[str, Any], png: Path, com
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     base = resolve(args.out)
-    idle = max(0.0, (os.cpu_count() or 1) - os.getloadavg()[0])  # before the run: 1-minute load
     from bikesim.mjx.cpu import disable_concurrency_optimized_scheduler
+    from bikesim.validation.speed import idle_cores
+
+    idle = idle_cores()  # before the run
 
     xla_flags = disable_concurrency_optimized_scheduler()  # before JAX's first computation
     command = "python scripts/train_mjx_ppo.py " + shlex.join(sys.argv[1:] if argv is None else argv)

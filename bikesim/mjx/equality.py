@@ -53,8 +53,10 @@ class ConnectBias:
         points = []
         for side, anchor in ((0, slice(0, 3)), (1, slice(3, 6))):
             obj, body = int(self.obj[side][k]), int(self.body[side][k])
-            on_body = d.xmat[body] @ m.eq_data[eq, anchor] + d.xpos[body]
-            points.append(d.site_xpos[obj] if self.site[k] else on_body)
+            if self.site[k]:
+                points.append(d.site_xpos[obj])
+            else:
+                points.append(d.xmat[body] @ m.eq_data[eq, anchor] + d.xpos[body])
         return points[0], points[1]
 
     def apply(self, m: mjx.Model, d: mjx.Data) -> mjx.Data:
