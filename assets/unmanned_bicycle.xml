@@ -42,30 +42,30 @@
       </body>
       <body name="branch1_lower" pos="0.55 0.15 0.46004504155600007">
         <inertial pos="0 -0.0175 0.06" mass="0.35" fullinertia="0.0004683291666666666 0.00043358783999999993 5.9941326666666686e-05 0 0 0.00011911311999999999" />
-        <joint name="psi1" range="-0.6108652381980153 0.6108652381980153" axis="-1 0 0" pos="0 0 0" />
+        <joint name="psi1" range="-0.7853981633974483 0.7853981633974483" axis="-1 0 0" pos="0 0 0" />
         <geom name="branch1_lower_bar" class="frame" size="0.012 0.0625" pos="0 -0.0175 0.06" quat="0.141421 -0.989949 0 0" type="capsule" />
         <body name="branch1_upper" pos="0 0 0">
           <inertial pos="0 -0.052500000000000005 0.18" mass="0.3" fullinertia="0.00040142499999999996 0.00037164671999999994 5.137828e-05 0 0 0.00010209696" />
-          <joint name="delta1" type="slide" range="-0.06 0.06" axis="0 -0.28 0.96" pos="0 0 0" />
+          <joint name="delta1" type="slide" range="-0.1 0.1" axis="0 -0.28 0.96" pos="0 0 0" />
           <geom name="branch1_upper_bar" class="frame" size="0.0096 0.0625" pos="0 -0.0525 0.18" quat="0.141421 -0.989949 0 0" type="capsule" />
           <body name="platform" pos="0 -0.07 0.24">
             <inertial pos="0 -0.08 0" mass="0.6" diaginertia="0.00128 5.8599999999999995e-05 0.00128" />
             <joint name="platform_hinge" axis="1 0 0" pos="0 0 0" />
             <geom name="platform_plate" class="frame" size="0.012 0.08" pos="0 -0.08 0" quat="0.707107 -0.707107 0 0" type="capsule" />
-            <body name="load" pos="0 -0.08 0.05">
-              <inertial pos="0 0 0" mass="4" diaginertia="0.0096 0.0096 0.0096" />
-              <geom name="load_box" class="frame" size="0.06 0.06 0.06" type="box" rgba="0.8 0.4 0.1 1" />
+            <body name="load" pos="0 -0.08 0.12">
+              <inertial pos="0 0 0" mass="15" diaginertia="0.144 0.144 0.144" />
+              <geom name="load_box" class="frame" size="0.12 0.12 0.12" type="box" rgba="0.8 0.4 0.1 1" />
             </body>
           </body>
         </body>
       </body>
       <body name="branch2_lower" pos="0.55 -0.15 0.46004504155600007">
         <inertial pos="0 0.0175 0.06" mass="0.35" fullinertia="0.0004683291666666666 0.00043358783999999993 5.9941326666666686e-05 0 0 -0.00011911311999999999" />
-        <joint name="psi2" range="-0.6108652381980153 0.6108652381980153" axis="1 0 0" pos="0 0 0" />
+        <joint name="psi2" range="-0.7853981633974483 0.7853981633974483" axis="1 0 0" pos="0 0 0" />
         <geom name="branch2_lower_bar" class="frame" size="0.012 0.0625" pos="0 0.0175 0.06" quat="0.141421 0.989949 0 0" type="capsule" />
         <body name="branch2_upper" pos="0 0 0">
           <inertial pos="0 0.052500000000000005 0.18" mass="0.3" fullinertia="0.00040142499999999996 0.00037164671999999994 5.137828e-05 0 0 -0.00010209696" />
-          <joint name="delta2" type="slide" range="-0.06 0.06" axis="0 0.28 0.96" pos="0 0 0" />
+          <joint name="delta2" type="slide" range="-0.1 0.1" axis="0 0.28 0.96" pos="0 0 0" />
           <geom name="branch2_upper_bar" class="frame" size="0.0096 0.0625" pos="0 0.0525 0.18" quat="0.141421 0.989949 0 0" type="capsule" />
         </body>
       </body>
@@ -77,9 +77,9 @@
   <actuator>
     <general name="pedal" joint="rear_wheel" ctrlrange="-50 50" ctrllimited="true" />
     <general name="steer" joint="steer" ctrlrange="-20 20" ctrllimited="true" />
-    <general name="tau_psi1" joint="psi1" ctrlrange="-15 15" ctrllimited="true" />
-    <general name="tau_psi2" joint="psi2" ctrlrange="-15 15" ctrllimited="true" />
-    <general name="force_delta1" joint="delta1" ctrlrange="-400 400" ctrllimited="true" />
-    <general name="force_delta2" joint="delta2" ctrlrange="-400 400" ctrllimited="true" />
+    <general name="tau_psi1" joint="psi1" ctrlrange="-40 40" ctrllimited="true" />
+    <general name="tau_psi2" joint="psi2" ctrlrange="-40 40" ctrllimited="true" />
+    <general name="force_delta1" joint="delta1" ctrlrange="-1500 1500" ctrllimited="true" />
+    <general name="force_delta2" joint="delta2" ctrlrange="-1500 1500" ctrllimited="true" />
   </actuator>
 </mujoco>

@@ -7,8 +7,8 @@ the analytic reference (:mod:`bikesim.reference`, which never imports mujoco).
 
 ``import bikesim`` imports neither mujoco nor gymnasium (on a machine without a display it sets
 ``MUJOCO_GL=egl`` unless set, for offscreen rendering); the gymnasium environments
-``bikesim/Bicycle-v0`` and ``bikesim/UnmannedBicycle-v0`` are registered as soon as
-gymnasium is imported (:mod:`bikesim.envs.registration`).
+``bikesim/Bicycle-v0``, ``bikesim/UnmannedBicycle-v1`` (and its predecessor ``-v0``) are
+registered as soon as gymnasium is imported (:mod:`bikesim.envs.registration`).
 """
 
 import os as _os

@@ -73,9 +73,11 @@ LAYERS = (
             "bikesim.envs.tasks",
             "bikesim.envs.registration",
             "bikesim.envs.defaults",
+            "bikesim.envs.scenarios",
+            "bikesim.envs.disturbances",
         ),
         ("parameters",),
-        "observations, tasks, rewards, env ids and defaults",
+        "observations, tasks, rewards, env ids and defaults, scenarios, disturbances",
     ),
     Layer(
         "envs",

@@ -11,7 +11,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bikesim.mechanism import MechanismParameters
+from bikesim.mechanism.parameters import PROTOTYPE
 from bikesim.model import write_assets
 from bikesim.model.names import ASSETS_DIR
 from bikesim.model.unmanned import write_unmanned_assets
@@ -19,8 +19,9 @@ from bikesim.parameters import BENCHMARK, CRESCENDO
 
 
 def write_all(folder: str | Path) -> list[Path]:
-    """The benchmark bicycle and the unmanned bicycle (Crescendo + default mechanism)."""
-    return write_assets(BENCHMARK, folder) + write_unmanned_assets(CRESCENDO, MechanismParameters(), folder)
+    """The benchmark bicycle and the unmanned bicycle (Crescendo + the design study's prototype
+    mechanism, ``UnmannedBicycle-v1``'s default)."""
+    return write_assets(BENCHMARK, folder) + write_unmanned_assets(CRESCENDO, PROTOTYPE, folder)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -401,7 +401,7 @@ def _standstill_main(args: argparse.Namespace) -> int:
     model = standstill_tilt_model(base.params, base.mechanism)
     shift = standstill_lean_model(base.params, base.mechanism)
     shift_travel = workspace_travel(base.mechanism, "u")
-    tilt = base.tilt
+    servo = base.servo
     env.close()
     report = {
         "generated_by": "scripts/evaluate_controllers.py --standstill",
@@ -434,10 +434,10 @@ def _standstill_main(args: argparse.Namespace) -> int:
             "dt": base.dt,
             "gain": lqr.gain.tolist(),
             "spectral_radius": float(np.max(np.abs(np.linalg.eigvals(lqr.closed_loop)))),
-            "hold_stiffness": tilt.kp,
-            "hold_damping": tilt.kd,
-            "rotation_stiffness": tilt.kp_rotation,
-            "rotation_damping": tilt.kd_rotation,
+            "hold_stiffness": servo.stiffness[0],
+            "hold_damping": servo.damping[0],
+            "rotation_stiffness": servo.stiffness[2],
+            "rotation_damping": servo.damping[2],
         },
         "runtime_s": runtime,
         "processes": args.jobs,

@@ -32,12 +32,19 @@ from validate_vehicles import splice  # noqa: E402
 #: fast mode makes a stop land one iteration apart in a few steps).
 TIGHT_TOLERANCE = 1e-14
 FALL_CASES = [("plain", "exact", "balance"), ("plain", "fast", "balance"), ("unmanned", "exact", "balance")]
-CASES = [
-    (b, m, t, None)
-    for b in ("plain", "unmanned")
-    for m in ("exact", "fast")
-    for t in ("balance", "heading", "path")
-] + [("unmanned", "fast", t, TIGHT_TOLERANCE) for t in ("balance", "heading", "path")]
+CASES = (
+    [
+        (b, m, t, None)
+        for b in ("plain", "unmanned")
+        for m in ("exact", "fast")
+        for t in ("balance", "heading", "path")
+    ]
+    + [("unmanned", "fast", t, TIGHT_TOLERANCE) for t in ("balance", "heading", "path")]
+    + [
+        ("unmanned-v0", "exact", "balance", None),
+        ("unmanned-v0", "fast", "balance", TIGHT_TOLERANCE),
+    ]
+)
 
 
 def main() -> None:

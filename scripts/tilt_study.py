@@ -1,26 +1,28 @@
-"""Does the tilt torque help?  The unmanned bicycle at 1.5 m/s under five policies.
+"""Does the mechanism help?  The tilt study: what ``UnmannedBicycle-v1``'s load position does
+(the scenario results of ``scripts/mechanism_tasks.py``) and what ``-v0``'s tilt torque did,
+rerun, at 1.5 m/s under six policies.
 
-    python scripts/train_ppo.py --preset unmanned-tilt      # first, the two PPO policies
-    python scripts/train_ppo.py --preset unmanned-no-tilt
+    python scripts/mechanism_tasks.py                        # first, the v1 scenarios
     python scripts/tilt_study.py [--episodes 100] [--out docs/rl/unmanned]
 
-The task (``scripts/train_ppo.py``'s ``TILT_TASK``): ``UnmannedBicycle-v0`` at its defaults
+The v0 task (``scripts/train_ppo.py``'s ``TILT_TASK``): ``UnmannedBicycle-v0`` at its defaults
 (exact mode, 5 ms × 4), ``balance`` at 1.5 m/s — below the riderless bicycle's self-stable
 range — from an initial lean drawn uniformly in ±0.2 rad (speed exact, other states zero).
 Success: upright for the whole 10 s episode.  The policies:
 
 * ``ppo_tilt`` — PPO with all three torques (pedal, steer, tilt);
-* ``ppo_no_tilt`` — PPO trained with the tilt action ignored (``zero_tilt=True``, the ablation);
-* ``lqr_tilt`` — :class:`bikesim.control.tilt_lqr.TiltLQRPolicy`: one discrete LQR on steer and
+* ``ppo_tilt, tilt zeroed`` — the same policy with its tilt action ignored (``zero_tilt=True``);
+* ``ppo_no_tilt`` — PPO trained with the tilt action ignored (the ablation);
+* ``lqr_tilt`` — :class:`bikesim.control.MechanismLQRPolicy`: one discrete LQR on steer and
   tilt, designed on the analytic reference linearized with the tilt torque as an input;
-* ``lqr_steer`` — the same design with the tilt column removed (steer only, same model);
+* ``lqr_steer`` — the same design with the steer alone (same model);
 * ``zero`` — no torque.
 
 For each: success over ``--episodes`` seeded episodes (seeds 10000 + i), and the largest
-initial lean it holds: the largest L such that every start lean ±φ₀ ≤ L (from upright
-running at 1.5 m/s, zero rates) stays up for the 10 s — found on a 0.02 rad grid, then by
-bisection to 0.5 mrad between the last held and the first lost lean.  Writes
-``tilt_study.json`` and ``tilt_study.md``, and the table into README.md.
+initial lean it holds (:func:`bikesim.control.evaluation.largest_held_lean`: every start lean
+±φ₀ ≤ L from upright running at 1.5 m/s stays up for the 10 s; a 0.02 rad grid, then
+bisection to 0.5 mrad).  Writes ``tilt_study.json`` and ``tilt_study.md``, and the table into
+README.md.
 """
 
 from __future__ import annotations
@@ -38,11 +40,9 @@ import gymnasium as gym
 import numpy as np
 
 import bikesim  # noqa: F401  (registers the environments)
-from bikesim.control import ZeroPolicy
-from bikesim.control.evaluation import evaluate_policy
-from bikesim.control.tilt_lqr import TiltLQRPolicy
+from bikesim.control import MechanismLQRPolicy, ZeroPolicy
+from bikesim.control.evaluation import evaluate_policy, largest_held_lean
 from bikesim.rollout.trained import load_policy
-from bikesim.states import UprightState
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from train_ppo import PRESETS, TILT_TASK
@@ -51,44 +51,6 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "rl" / "unmanned"
 README = ROOT / "README.md"
 ENV_ID = "bikesim/UnmannedBicycle-v0"
-
-
-def holds(env: gym.Env, policy: Callable[[Any], Any], lean: float) -> bool:
-    """Whether ``policy`` keeps the bicycle up for the whole episode from ``lean`` [rad]."""
-    state = UprightState(speed=TILT_TASK["target_speed"], lean=lean)
-    obs, _ = env.reset(seed=0, options={"initial_state": state})
-    reset = getattr(policy, "reset", None)
-    if callable(reset):
-        reset()
-    while True:
-        obs, _, terminated, truncated, _ = env.step(policy(obs))
-        if terminated:
-            return False
-        if truncated:
-            return True
-
-
-def largest_held_lean(
-    env: gym.Env, policy: Callable[[Any], Any], grid: float = 0.02, tol: float = 5e-4
-) -> float:
-    """The largest L [rad] with every ±φ₀ ≤ L held (see the module docstring)."""
-    top = float(env.unwrapped.fall_lean)  # type: ignore[attr-defined]
-
-    def both(lean: float) -> bool:
-        return holds(env, policy, lean) and holds(env, policy, -lean)
-
-    held, lost = 0.0, None
-    for lean in np.arange(grid, top, grid):
-        if not both(float(lean)):
-            lost = float(lean)
-            break
-        held = float(lean)
-    if lost is None:
-        return held
-    while lost - held > tol:
-        mid = 0.5 * (held + lost)
-        held, lost = (mid, lost) if both(mid) else (held, mid)
-    return held
 
 
 def learning_milestone(monitor_csv: Path, window: int = 100, level: float = 0.95) -> dict[str, float | None]:
@@ -127,7 +89,13 @@ def main(argv: list[str] | None = None) -> int:
         milestone = learning_milestone(p.out / f"{p.name}.monitor.csv")
         extra = {"file": f"{p.name}.zip", "training": policy.training, "training_95_percent": milestone}
         policies[name] = (policy.make_env(), policy, extra)
-    lqr_tilt, lqr_steer = TiltLQRPolicy(env), TiltLQRPolicy(env, tilt=False)
+        if name == "ppo_tilt":
+            policies["ppo_tilt, tilt zeroed"] = (
+                policy.make_env(zero_tilt=True),
+                policy,
+                {"file": f"{p.name}.zip"},
+            )
+    lqr_tilt, lqr_steer = MechanismLQRPolicy(env), MechanismLQRPolicy(env, inputs=("steer",))
     for name, lqr in (("lqr_tilt", lqr_tilt), ("lqr_steer", lqr_steer)):
         spectral = float(np.max(np.abs(np.linalg.eigvals(lqr.closed_loop))))
         policies[name] = (env, lqr, {"gain": lqr.gain.tolist(), "closed_loop_spectral_radius": spectral})
@@ -137,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, (penv, act, extra) in policies.items():
         t0 = time.perf_counter()
         stats = evaluate_policy(penv, act, args.episodes)
-        stats["largest_held_lean"] = largest_held_lean(penv, act)
+        stats["largest_held_lean"] = largest_held_lean(penv, act, grid=0.02, tol=5e-4)
         stats["seconds"] = time.perf_counter() - t0
         results[name] = {**stats, **extra}
         held = stats["largest_held_lean"]
@@ -162,11 +130,42 @@ def write_reports(out: dict[str, Any], folder: Path) -> None:
     readme = README.read_text()
     if start in readme and end in readme:
         head, rest = readme.split(start, 1)
-        README.write_text(head + start + "\n" + text + end + rest.split(end, 1)[1])
+        README.write_text(head + start + "\n" + v0_report(out) + end + rest.split(end, 1)[1])
     print(text)
 
 
+def v1_summary() -> list[str]:
+    """The v1 scenarios' table from ``mechanism_tasks.json`` (``scripts/mechanism_tasks.py``)."""
+    path = OUT / "mechanism_tasks.json"
+    if not path.is_file():
+        return ["(`scripts/mechanism_tasks.py` has not been run: no v1 results.)", ""]
+    summary = json.loads(path.read_text())["summary"]
+    kinds = ("ppo", "ppo, mechanism zeroed", "ablation", "lqr", "lqr, steer only", "zero")
+    lines = [
+        "## v1: the load's lateral position",
+        "",
+        "`scripts/mechanism_tasks.py`, [mechanism_tasks.md](mechanism_tasks.md).",
+        "",
+        "Success over 100 seeded episodes, mean over the training seeds (3 per PPO policy).",
+        "",
+        "| scenario | " + " | ".join(kinds) + " | floor |",
+        "|---|" + "---|" * (len(kinds) + 1),
+    ]
+    for name, s in summary.items():
+        cells = ["—" if s[k]["mean"] is None else f"{100 * s[k]['mean']:.0f} %" for k in kinds]
+        verdict = "met" if s["floor_met"] else ("not met" if s["complete"] else "runs missing")
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {verdict} |")
+    return [*lines, ""]
+
+
 def report(out: dict[str, Any]) -> str:
+    """The whole page: the v1 summary, then v0's study."""
+    return "\n".join(
+        ["# The tilt study", "", *v1_summary(), "## v0: the tilt torque at 1.5 m/s", "", v0_report(out)]
+    )
+
+
+def v0_report(out: dict[str, Any]) -> str:
     res = out["policies"]
     lines = [
         f"Unmanned bicycle, balance at {TILT_TASK['target_speed']} m/s from a lean uniform in "
@@ -176,8 +175,9 @@ def report(out: dict[str, Any]) -> str:
         "| policy | inputs | success | mean length [steps] | largest held initial lean [rad] |",
         "|---|---|---|---|---|",
     ]
-    inputs = {"ppo_tilt": "pedal, steer, tilt", "ppo_no_tilt": "pedal, steer (tilt ignored)",
-              "lqr_tilt": "pedal, steer, tilt", "lqr_steer": "pedal, steer", "zero": "none"}  # fmt: skip
+    inputs = {"ppo_tilt": "pedal, steer, tilt", "ppo_tilt, tilt zeroed": "pedal, steer (its tilt ignored)",
+              "ppo_no_tilt": "pedal, steer (tilt ignored)", "lqr_tilt": "pedal, steer, tilt",
+              "lqr_steer": "pedal, steer", "zero": "none"}  # fmt: skip
     for name, r in res.items():
         lines.append(
             f"| {name} | {inputs[name]} | {100 * r['success_rate']:.0f} % | {r['mean_length']:.0f} | "
@@ -200,7 +200,12 @@ def report(out: dict[str, Any]) -> str:
     widen = [res[a]["largest_held_lean"] - res[b]["largest_held_lean"]
              for a, b in (("ppo_tilt", "ppo_no_tilt"), ("lqr_tilt", "lqr_steer"))]  # fmt: skip
     lines.append(
-        f"\nTilt minus no tilt, largest held lean: PPO {widen[0]:+.4f} rad, LQR {widen[1]:+.4f} rad."
+        f"\nTilt minus no tilt, largest held lean: PPO {widen[0]:+.4f} rad, LQR {widen[1]:+.4f} rad. "
+        "v0's tilt torque turns the platform, which moves the load's centre of gravity by the load's "
+        "height above the platform times the rotation only, and a held torque ends with the platform "
+        "at rest: the frame feels it only while the platform turns. The v0 policy keeps its success "
+        f"with its tilt action zeroed ({100 * res['ppo_tilt, tilt zeroed']['success_rate']:.0f} %): it "
+        "balances by steering. v1 moves the load itself."
     )
     return "\n".join(lines) + "\n"
 

@@ -5,6 +5,8 @@
     python scripts/train_ppo.py --preset bicycle-3mps          # the shipped Bicycle-v0 policy
     python scripts/train_ppo.py --preset unmanned-tilt         # tilt study: all three torques
     python scripts/train_ppo.py --preset unmanned-no-tilt      # tilt study: tilt held at zero
+    python scripts/train_ppo.py --preset standstill --seed 1   # a mechanism scenario (v1)
+    python scripts/train_ppo.py --preset standstill-ablation --seed 1
 
 Presets (:data:`PRESETS`):
 
@@ -16,7 +18,12 @@ Presets (:data:`PRESETS`):
   ``UnmannedBicycle-v0`` at its defaults (exact mode, 5 ms × 4): ``balance`` at 1.5 m/s from
   an initial lean drawn uniformly in ±0.2 rad (rest of the state exact), with all three
   torques or with the tilt action ignored (``zero_tilt=True``); writes
-  ``docs/rl/unmanned/ppo_{tilt,no_tilt}_1p5mps.*``.  ``scripts/tilt_study.py`` evaluates them.
+  ``docs/rl/unmanned/ppo_{tilt,no_tilt}_1p5mps.*``.
+* ``standstill``, ``low-speed``, ``hands-free-heading`` and each with ``-ablation`` — the
+  mechanism scenarios of ``UnmannedBicycle-v1`` (:data:`bikesim.envs.scenarios.SCENARIOS`),
+  with all inputs or with the mechanism action ignored (``zero_mechanism=True``); one run per
+  ``--seed``, written as ``docs/rl/unmanned/ppo_<scenario>[_ablation]_seed<K>.*``.
+  ``scripts/mechanism_tasks.py`` evaluates them beside the LQR baselines.
 
 Every preset writes the policy (``NAME.zip`` and ``NAME.json``: env, observation
 normalization, action bounds, training run; plus stable-baselines3's own
@@ -42,6 +49,7 @@ from gymnasium.wrappers import RescaleAction
 
 import bikesim  # noqa: F401  (registers the environments)
 from bikesim.control.evaluation import evaluate_policy
+from bikesim.envs.scenarios import SCENARIO_ENV_ID, SCENARIOS
 from bikesim.rollout.trained import load_policy, policy_metadata, save_policy
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -57,8 +65,28 @@ class Preset:
     title: str
 
 
-#: The unmanned bicycle's tilt-study task (see the module docstring).
+#: The unmanned bicycle's tilt-study task on v0 (see the module docstring).
 TILT_TASK: dict[str, Any] = {"task": "balance", "target_speed": 1.5, "initial_lean_range": 0.2}
+#: Environment steps of each scenario's training runs (each run ≤ 60 CPU-minutes here).
+SCENARIO_TIMESTEPS = {"standstill": 600_000, "low-speed": 600_000, "hands-free-heading": 600_000}
+
+
+def scenario_preset(name: str, ablation: bool) -> Preset:
+    """The preset of a scenario's PPO (all inputs) or of its ablation (the mechanism action
+    ignored, ``zero_mechanism=True``), on ``UnmannedBicycle-v1``."""
+    s = SCENARIOS[name]
+    slug = name.replace("-", "_")
+    kwargs = {**s.env_kwargs, **({"zero_mechanism": True} if ablation else {})}
+    what = "mechanism action ignored (ablation)" if ablation else "pedal, steer, load position"
+    return Preset(
+        SCENARIO_ENV_ID,
+        kwargs,
+        ROOT / "docs" / "rl" / "unmanned",
+        f"ppo_{slug}_ablation" if ablation else f"ppo_{slug}",
+        SCENARIO_TIMESTEPS[name],
+        f"PPO, unmanned bicycle, {name}: {what}",
+    )
+
 
 PRESETS = {
     # The shipped policy's setting: the fast mode at its 0.25 ms, 80 steps per action (20 ms);
@@ -94,6 +122,11 @@ PRESETS = {
         1_500_000,
         "PPO, unmanned bicycle at 1.5 m/s, tilt held at zero",
     ),
+    **{
+        f"{name}{'-ablation' if ablation else ''}": scenario_preset(name, ablation)
+        for name in SCENARIO_TIMESTEPS
+        for ablation in (False, True)
+    },
 }
 
 
@@ -134,6 +167,14 @@ def plot_learning_curve(monitor_csv: Path, out: Path, title: str, episode_steps:
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out, dpi=130)
+
+
+def seeded(preset: Preset, seed: int) -> Preset:
+    """A scenario preset's run of one seed (``NAME_seedK``); other presets keep their name."""
+    if preset.env_id != SCENARIO_ENV_ID:
+        return preset
+    return Preset(preset.env_id, preset.env_kwargs, preset.out, f"{preset.name}_seed{seed}", preset.timesteps,
+                  f"{preset.title}, seed {seed}")  # fmt: skip
 
 
 def train(preset: Preset, timesteps: int, seed: int) -> Path:
@@ -245,7 +286,7 @@ def main(argv: list[str] | None = None) -> int:
     except ImportError as exc:
         print(f"train_ppo: needs the rl extra (pip install -e '.[rl]'): {exc}", file=sys.stderr)
         return 1
-    preset = PRESETS[args.preset]
+    preset = seeded(PRESETS[args.preset], args.seed)
     if args.metadata_only:
         print(f"wrote {write_metadata_only(preset)}")
         return 0

@@ -27,9 +27,9 @@ def test_readme_block_runs_as_pasted(tmp_path: Path, kind: str, block: str) -> N
     for name in ("docs", "scripts"):
         (tmp_path / name).symlink_to(ROOT / name)
     env = {**os.environ, "PYTHONPATH": str(ROOT), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    if "load_policy" in block or ".zip" in block:  # a trained policy: the rl extra
+        pytest.importorskip("stable_baselines3")
     if kind == "python":
-        if "load_policy" in block:
-            pytest.importorskip("stable_baselines3")
         if "bikesim.mjx" in block:
             pytest.importorskip("jax")
         cmd = [sys.executable, "-c", block]

@@ -116,7 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
         "Whipple-Carvallo bicycle (Meijaard et al. 2007: presets benchmark, crescendo, chen2005, or "
         "any parameter file; linear, eig, critical-speeds, table, equilibria, simulate, compare, "
         "rollout), the unmanned bicycle with its 2-RHR tilt mechanism (--params unmanned: compare, "
-        "equilibria --platform, rollout of UnmannedBicycle-v0), and the wheeled vehicles of the "
+        "equilibria --platform, rollout of UnmannedBicycle-v1), and the wheeled vehicles of the "
         "steering study (vehicle: three-wheeler, articulated, car, car-4ws).",
         epilog="Run 'bikesim COMMAND --help' for the options of a command.",
         allow_abbrev=False,

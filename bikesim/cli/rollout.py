@@ -33,7 +33,7 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
         "--env",
         default=None,
         metavar="ID",
-        help="gymnasium id; default bikesim/Bicycle-v0, or bikesim/UnmannedBicycle-v0 for an "
+        help="gymnasium id; default bikesim/Bicycle-v0, or bikesim/UnmannedBicycle-v1 for an "
         "unmanned --params",
     )
     rollout.add_argument(
@@ -96,7 +96,7 @@ def _cmd_rollout(args: argparse.Namespace) -> CommandResult:
             f"argument --steps: --episodes {args.episodes} x --steps {args.steps} is more than "
             f"{MAX_ROLLOUT_STEPS} control steps"
         )
-    env_id = args.env or ("bikesim/Bicycle-v0" if named.mechanism is None else "bikesim/UnmannedBicycle-v0")
+    env_id = args.env or ("bikesim/Bicycle-v0" if named.mechanism is None else "bikesim/UnmannedBicycle-v1")
     env_kwargs: dict[str, Any] = {"params": named.spec}
     if args.policy.endswith(".zip"):
         env_id, env_kwargs = _trained_env(args)
@@ -104,7 +104,7 @@ def _cmd_rollout(args: argparse.Namespace) -> CommandResult:
         if env_id == "bikesim/Bicycle-v0":
             raise UsageError(
                 f"argument --env: {env_id} has no tilt mechanism; --params {named.spec} is an unmanned "
-                "bicycle (use bikesim/UnmannedBicycle-v0)"
+                "bicycle (use bikesim/UnmannedBicycle-v1)"
             )
         env_kwargs = {"params": named.params, "mechanism": named.mechanism}
     for key in ("mode", "task", "target_speed"):

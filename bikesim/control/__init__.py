@@ -5,8 +5,8 @@
 * :mod:`~bikesim.control.unmanned` — the unmanned bicycle: riding with steer and tilt
   (:class:`UnmannedRideController`), standstill balance by the tilt torque
   (:class:`StandstillTiltController`) or by shifting the load (:class:`StandstillShiftController`);
-* :mod:`~bikesim.control.tilt_lqr` — the unmanned bicycle in motion by steer and tilt torque
-  from one LQR (:class:`TiltLQRPolicy`);
+* :mod:`~bikesim.control.mechanism_lqr` — the unmanned bicycle by steer torque and the
+  mechanism from one LQR, either alone, heading included (:class:`MechanismLQRPolicy`);
 * :mod:`~bikesim.control.discrete` — zero-order-hold sampling and discrete LQR gains;
 * :mod:`~bikesim.control.evaluation` — seeded episodes of a policy, summarized.
 
@@ -24,7 +24,7 @@ from bikesim.control.bicycle import (
     ZeroPolicy,
 )
 from bikesim.control.evaluation import EpisodeResult, evaluate_policy, run_episode
-from bikesim.control.tilt_lqr import TILT_LQR_Q, TILT_LQR_R, TiltLQRPolicy
+from bikesim.control.mechanism_lqr import MECHANISM_LQR_Q, MECHANISM_LQR_R, MechanismLQRPolicy
 from bikesim.control.unmanned import (
     STANDSTILL_Q,
     STANDSTILL_R,
@@ -36,18 +36,18 @@ from bikesim.control.unmanned import (
 __all__ = [
     "DEFAULT_Q",
     "DEFAULT_R",
+    "MECHANISM_LQR_Q",
+    "MECHANISM_LQR_R",
     "STANDSTILL_Q",
     "STANDSTILL_R",
-    "TILT_LQR_Q",
-    "TILT_LQR_R",
     "BicyclePolicy",
     "EpisodeResult",
     "HeadingController",
     "LQRController",
+    "MechanismLQRPolicy",
     "SpeedController",
     "StandstillShiftController",
     "StandstillTiltController",
-    "TiltLQRPolicy",
     "UnmannedRideController",
     "ZeroPolicy",
     "evaluate_policy",

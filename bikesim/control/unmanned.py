@@ -127,8 +127,8 @@ class StandstillTiltController:
     T = −G x on x = (φ, u, B, φ̇, u̇, Ḃ) from the observation, clipped to the action range.
 
     G is the discrete-time LQR gain (cost Σ xᵀQx + r T²) of :func:`standstill_tilt_model`
-    closed with the environment's own realization of the tilt torque (its
-    :class:`~bikesim.sim.unmanned.TiltTorqueController`: u held by the task-space PD, B
+    closed with the environment's own realization of the tilt torque (its rotation
+    :class:`~bikesim.mechanism.servo.PlatformServo`: u held by the task-space PD, B
     centred), sampled with a zero-order hold at the control period ``env.dt``: the platform's
     own modes (time constants down to ≈ 5 ms) are not slow against the 10 ms period.  Units:
     G in N m per (rad, m, rad, rad/s, m/s, rad/s).  From rest the bicycle is recoverable only
@@ -162,9 +162,8 @@ class StandstillTiltController:
         self, env: Any, q: Sequence[float] | ArrayLike = STANDSTILL_Q, r: float = STANDSTILL_R
     ) -> None:
         base, self.index, self.low, self.high = bind_unmanned_env(env, self.STATE)
-        tilt = base.tilt
         self.model = standstill_tilt_model(base.params, base.mechanism)
-        A, b = self.model.system(tilt.kp, tilt.kd, tilt.kp_rotation, tilt.kd_rotation)
+        A, b = self.model.system(base.servo)
         Q = np.asarray(q, dtype=float)
         Q = np.diag(Q) if Q.ndim == 1 else Q
         weight = float(r)

@@ -14,6 +14,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from bikesim.envs.defaults import BICYCLE, EnvDefaults
+from bikesim.envs.disturbances import LateralPushes, PushSchedule
 from bikesim.envs.observations import OBSERVATION, bicycle_observation
 from bikesim.envs.options import initial_state_option, offscreen_renderer, render_size, speed_option
 from bikesim.envs.tasks import TASKS, Observation, RewardWeights, fell, make_task
@@ -32,6 +33,8 @@ _REWARD_KEYS = {k: f"reward_{k}" for k in ("alive", "lean", "speed", "heading", 
 #: Scale of each initial-state noise (speed [m/s], lean, steer [rad], lean rate, steer rate
 #: [rad/s]): a reset draws uniformly in ± reset_noise_scale × these.
 RESET_NOISE = (0.1, 0.02, 0.02, 0.1, 0.1)
+#: Simulated time over which a reset schedules the lateral pushes [s] (ten default episodes).
+PUSH_HORIZON = 100.0
 
 
 class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
@@ -85,6 +88,14 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     * ``balance`` — stay upright at the target speed;
     * ``heading`` — track a commanded heading that steps every 4 s;
     * ``path`` — follow waypoints 15 m apart on the ground.
+    ``task_options``: ``heading``'s ``period`` [s], ``max_change`` [rad] (4 s, 45°); ``path``'s
+    ``spacing``, ``reach`` [m], ``max_turn`` [rad], ``count`` (15 m, 2 m, 40°, 50).
+
+    ## Disturbances
+
+    ``pushes={"impulse": J, "interval": T}``: sideways pushes on the rear frame at its centre of
+    mass, impulses uniform in ±J [N s] held over one control step, T s apart on average, drawn
+    at reset (:class:`~bikesim.envs.disturbances.LateralPushes`; such an env is never batched).
 
     ## Starting State
 
@@ -120,6 +131,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | ``reset_noise_scale`` | 1.0       | scale of the initial-state noise, 0 to 10               |
     | ``reward_weights``  | defaults    | dict or RewardWeights                                   |
     | ``fall_lean``       | π/4         | termination lean [rad]                                  |
+    | ``task_options``    | None        | the task's options (:data:`~bikesim.envs.tasks.TASK_OPTIONS`) |
+    | ``pushes``          | None        | lateral pushes: ``{"impulse": N s, "interval": s}``     |
     | ``render_mode``     | None        | "rgb_array" or "human"                                  |
     | ``width``, ``height`` | 640, 480  | render size [px]                                        |
     | ``camera_name``     | "track"     | "track" (follows the bicycle) or "side"                 |
@@ -149,33 +162,25 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         reset_noise_scale: float = 1.0,
         reward_weights: RewardWeights | dict[str, float] | None = None,
         fall_lean: float = math.pi / 4,
+        task_options: dict[str, Any] | None = None,
+        pushes: LateralPushes | dict[str, float] | None = None,
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
         camera_name: str = names.TRACKING_CAMERA,
     ) -> None:
-        self._init_kwargs: dict[str, Any] = dict(
-            params=params,
-            mode=mode,
-            timestep=timestep,
-            frame_skip=frame_skip,
-            task=task,
-            target_speed=target_speed,
-            initial_speed=initial_speed,
-            reset_noise_scale=reset_noise_scale,
-            reward_weights=reward_weights,
-            fall_lean=fall_lean,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_name=camera_name,
-        )
+        # The arguments, for pickling (``__setstate__`` calls ``__init__`` again).
+        self._init_kwargs: dict[str, Any] = {
+            k: v for k, v in locals().items() if k not in ("self", "__class__")
+        }
         mode = check_mode(self.defaults.mode if mode is None else mode)
         options = ModelOptions.for_timestep(self.defaults.timestep(mode) if timestep is None else timestep)
         if frame_skip is None:  # the default control period, in whole steps
             frame_skip = steps_per(self.defaults.control_period, options.timestep, "frame_skip")
         if task not in TASKS:
             raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {task!r}")
+        self.pushes = LateralPushes.from_any(pushes)
+        """The lateral pushes (:mod:`bikesim.envs.disturbances`), or None."""
         if not (isinstance(frame_skip, int) and frame_skip >= 1):
             raise ValueError(f"frame_skip: must be an integer >= 1, got {frame_skip!r}")
         speed_option("target_speed", target_speed)
@@ -198,7 +203,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.dt = self.sim.timestep * frame_skip
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
         self.weights = RewardWeights.from_any(reward_weights)
-        self.task = make_task(task, float(target_speed), self.weights)
+        self.task = make_task(task, float(target_speed), self.weights, task_options)
+        if self.pushes is not None:
+            self.supports_batched_rollout = False  # the pushes are applied between steps
         self.target_speed = float(target_speed)
         self.initial_speed = (
             self.target_speed if initial_speed is None else speed_option("initial_speed", initial_speed)
@@ -223,6 +230,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         # Frame, fork, handlebar, rider (and mechanism): only they collide with the floor.
         self._body_geoms = (m.geom_contype & FRAME_CONTYPE) != 0
         self._last_obs = np.zeros(len(self.observation_spec))
+        self._pushes = PushSchedule()
         self.render_mode = render_mode
         self._renderer: Any = None
         self._render_size = render_size(width, height)
@@ -242,9 +250,11 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         state = initial_state_option(options, self.fall_lean) or UprightState(
             speed=speed, lean=noise[1], steer=noise[2], lean_rate=noise[3], steer_rate=noise[4]
         )
+        self._prepare_episode(rng)
         self.sim.set_upright(state)
         obs_state = self._task_observation()
         self.task.reset(rng, obs_state)
+        self._pushes = self.pushes.draw(rng, PUSH_HORIZON) if self.pushes is not None else PushSchedule()
         heading_error = self.task.heading_error(obs_state)
         obs = self._observation(obs_state, heading_error)
         self._last_obs = obs
@@ -264,16 +274,10 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         except SimulationDiverged:
             diverged = True
         if diverged:
-            info = {
-                "diverged": True,
-                "time": self.sim.time,
-                "lean": math.nan,
-                "steer": math.nan,
-                "speed": math.nan,
-                "heading_error": math.nan,
-                "slip": math.nan,
-                "energy": math.nan,
-            }
+            info = {"diverged": True, "time": self.sim.time}
+            info.update(
+                dict.fromkeys(("lean", "steer", "speed", "heading_error", "slip", "energy"), math.nan)
+            )
             info.update(dict.fromkeys(_REWARD_KEYS.values(), 0.0))
             return self._last_obs.copy(), 0.0, True, False, info
         obs, reward, fallen, info = self.outcome(a)
@@ -333,6 +337,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             "np_random": self._np_random,
             "task": self.task.state(),
             "last_obs": self._last_obs,
+            "pushes": self._pushes,
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -341,11 +346,17 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self._np_random = state["np_random"]
         self.task.set_state(state["task"])
         self._last_obs = state["last_obs"]
+        self._pushes = state["pushes"]
 
     # -- hooks for variants (the unmanned bicycle) -----------------------------------------
 
     def _make_simulation(self, mode: str, options: ModelOptions) -> Simulation:
         return Simulation(self.params, mode=mode, options=options)
+
+    def _prepare_episode(self, rng: np.random.Generator) -> None:
+        """Set up the model for a new episode before the initial state is placed (draws from
+        ``rng`` after the initial-state noise; the unmanned bicycle places its cargo here)."""
+        del rng
 
     def _action_actuators(self) -> list[int]:
         """The actuator of each action, in order (here every actuator: pedal, steer)."""
@@ -367,12 +378,18 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         return ctrl
 
     def _actuate(self, action: FloatArray) -> None:
-        """Apply a (clipped) action for one control step (``frame_skip`` physics steps)."""
+        """Apply a (clipped) action for one control step (``frame_skip`` physics steps), and
+        the pushes that fall due within it."""
         if self._action_is_ctrl:
             self.sim.data.ctrl[:] = action
         else:
             self.sim.data.ctrl[:] = self.control_vector(action)
+        impulse = self._pushes.due(self.sim.time, self.dt)
+        if impulse:
+            self.sim.push(impulse / self.dt)
         self.sim.step(self.frame_skip)
+        if impulse:
+            self.sim.push(0.0)
 
     def _extra_observation(self) -> list[float]:
         return []

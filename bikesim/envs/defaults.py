@@ -39,5 +39,5 @@ class EnvDefaults:
 
 #: ``bikesim/Bicycle-v0``: exact mode at 5 ms, 4 steps per action (20 ms, 50 Hz).
 BICYCLE = EnvDefaults(mode="exact", control_period=0.02)
-#: ``bikesim/UnmannedBicycle-v0``: exact mode at 5 ms, 4 steps per action (20 ms, 50 Hz).
+#: ``bikesim/UnmannedBicycle-v1`` and ``-v0``: exact mode at 5 ms, 4 steps per action (20 ms, 50 Hz).
 UNMANNED = EnvDefaults(mode="exact", control_period=0.02)

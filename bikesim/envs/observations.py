@@ -33,7 +33,7 @@ OBSERVATION: tuple[Entry, ...] = (
     ("distance to the next waypoint (path task; else 0)", "m", 0.0, 1.0e4),
 )
 
-#: ``bikesim/UnmannedBicycle-v0``'s: the bicycle's observations, then the platform's.
+#: ``bikesim/UnmannedBicycle-v1``'s (and ``-v0``'s): the bicycle's observations, then the platform's.
 UNMANNED_OBSERVATION: tuple[Entry, ...] = (
     *OBSERVATION,
     ("platform shift u (right > 0)", "m", -1.0, 1.0),

@@ -1,8 +1,9 @@
 """The gymnasium ids of bikesim's environments, and their registration.
 
-:func:`register_envs` registers ``bikesim/Bicycle-v0`` and ``bikesim/UnmannedBicycle-v0``
-with gymnasium (entry points as strings: nothing of the environments is imported until
-one is made).  ``import bikesim`` arranges for it to run as soon as gymnasium is imported,
+:func:`register_envs` registers ``bikesim/Bicycle-v0``, ``bikesim/UnmannedBicycle-v1`` and
+``bikesim/UnmannedBicycle-v0`` (the tilt-torque version, kept for its policies) with
+gymnasium (entry points as strings: nothing of the environments is imported until one is
+made).  ``import bikesim`` arranges for it to run as soon as gymnasium is imported,
 or at once if gymnasium already is (:func:`register_when_gymnasium_is_imported`), so
 ``import bikesim`` itself imports neither gymnasium nor mujoco.  Gymnasium ≥ 1.0 has no
 plugin entry point (it removed ``load_plugin_envs``); its own way to make an environment
@@ -25,7 +26,8 @@ from bikesim.envs import defaults
 #: (id, entry point, defaults) of every bikesim environment.
 ENVIRONMENTS = (
     ("bikesim/Bicycle-v0", "bikesim.envs.bicycle:BicycleEnv", defaults.BICYCLE),
-    ("bikesim/UnmannedBicycle-v0", "bikesim.envs.unmanned:UnmannedBicycleEnv", defaults.UNMANNED),
+    ("bikesim/UnmannedBicycle-v0", "bikesim.envs.unmanned:UnmannedBicycleEnvV0", defaults.UNMANNED),
+    ("bikesim/UnmannedBicycle-v1", "bikesim.envs.unmanned:UnmannedBicycleEnv", defaults.UNMANNED),
 )
 #: The ids alone.
 ENV_IDS = tuple(env_id for env_id, _, _ in ENVIRONMENTS)

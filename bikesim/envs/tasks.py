@@ -296,11 +296,38 @@ class PathTask(Task):
         )
 
 
-def make_task(name: str, target_speed: float, weights: RewardWeights) -> Task:
-    if name == "balance":
-        return Task(target_speed, weights)
+#: The options each task takes (``task_options`` of the envs): name → (low, high).
+TASK_OPTIONS: dict[str, dict[str, tuple[float, float]]] = {
+    "balance": {},
+    "heading": {"period": (0.02, 1e4), "max_change": (0.0, math.pi)},
+    "path": {"spacing": (0.1, 1e4), "max_turn": (0.0, math.pi), "reach": (0.01, 1e3), "count": (2, 10_000)},
+}
+
+
+def make_task(
+    name: str, target_speed: float, weights: RewardWeights, options: dict[str, Any] | None = None
+) -> Task:
+    """The task ``name`` with its ``options`` (:data:`TASK_OPTIONS`: heading ``period`` [s] and
+    ``max_change`` [rad]; path ``spacing``, ``reach`` [m], ``max_turn`` [rad], ``count``),
+    each checked against its range."""
+    if name not in TASKS:
+        raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {name!r}")
+    if options is not None and not isinstance(options, dict):
+        raise ValueError(f"task_options: must be None or a dict, got {type(options).__name__}")
+    options = dict(options or {})
+    allowed = TASK_OPTIONS[name]
+    for key, value in options.items():
+        if key not in allowed:
+            known = ", ".join(allowed) or "none"
+            raise ValueError(f"task_options: unknown option {key!r} for task {name!r}; its options: {known}")
+        low, high = allowed[key]
+        integral = key == "count"
+        kind = int if integral else (int, float)
+        if isinstance(value, bool) or not isinstance(value, kind) or not low <= value <= high:
+            what = "an integer" if integral else "a number"
+            raise ValueError(f"task_options: {key} must be {what} in [{low:g}, {high:g}], got {value!r}")
     if name == "heading":
-        return HeadingTask(target_speed, weights)
+        return HeadingTask(target_speed, weights, **options)
     if name == "path":
-        return PathTask(target_speed, weights)
-    raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {name!r}")
+        return PathTask(target_speed, weights, **options)
+    return Task(target_speed, weights)

@@ -1,26 +1,46 @@
-"""Gymnasium environment of the unmanned bicycle (``bikesim/UnmannedBicycle-v0``)."""
+"""Gymnasium environments of the unmanned bicycle (``bikesim/UnmannedBicycle-v1``, and ``-v0``)."""
 
 from __future__ import annotations
 
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 
 from bikesim.envs.bicycle import BicycleEnv, FloatArray
 from bikesim.envs.defaults import UNMANNED, EnvDefaults
+from bikesim.envs.disturbances import Cargo
 from bikesim.envs.observations import UNMANNED_OBSERVATION
-from bikesim.mechanism import MechanismParameters
+from bikesim.envs.scenarios import SCENARIO_ENV_ID, scenario
+from bikesim.mechanism import MECHANISM_PRESETS, MechanismParameters, PlatformServo, rotation_servo
+from bikesim.mechanism.parameters import PROTOTYPE
 from bikesim.model import ModelOptions, names
+from bikesim.model.unmanned import MECHANISM_ACTUATORS
 from bikesim.parameters import WhippleParameters
+from bikesim.reference.standstill import load_shift_servo
 from bikesim.reference.unmanned import frozen_parameters
 from bikesim.sim.simulation import Simulation
-from bikesim.sim.unmanned import TILT_ACTUATOR, MechanismJoints, TiltTorqueController, UnmannedSimulation
+from bikesim.sim.unmanned import COMMAND_ACTUATOR, MechanismJoints, UnmannedSimulation
 from bikesim.sim.unmanned import lock_steer as lock_steer_joint
 from bikesim.states import UprightState
 
+#: What the mechanism action can be (``mechanism_action``): the load's lateral position
+#: (default), the tilt torque on the platform (``UnmannedBicycle-v0``'s), or the four raw efforts.
+MECHANISM_ACTIONS = ("shift", "rotation", "efforts")
+
+
+def make_servo(kind: str, params: WhippleParameters, mechanism: MechanismParameters) -> PlatformServo | None:
+    """The servo of a mechanism action (None for ``"efforts"``, driven directly)."""
+    if kind == "shift":
+        return load_shift_servo(params, mechanism)
+    if kind == "rotation":
+        return rotation_servo(mechanism, params.g)
+    return None
+
 
 class UnmannedBicycleEnv(BicycleEnv):
-    """The riderless bicycle with the 2-RHR tilt mechanism, driven by pedal, steer and tilt torques.
+    """The riderless bicycle carrying a load on the 2-RHR mechanism, driven by pedal and steer
+    torques and the mechanism: by default the load's lateral position.
 
     Everything of :class:`bikesim.envs.bicycle.BicycleEnv` (tasks, rewards, termination, info,
     rendering, arguments), with the unmanned bicycle (default parameters: the riderless
@@ -28,24 +48,39 @@ class UnmannedBicycleEnv(BicycleEnv):
 
     ## Action Space
 
-    ``Box(low, high, (3,), float32)``; torques in N m.  Pedal and steer come from their
-    actuators' ``ctrlrange``.  The tilt torque is the moment about the crossbar axis that
-    the mechanism exerts on the platform (positive: right end down, the lean's sense); it is
-    realized at every physics step through the four mechanism actuators (τ_ψ₁, τ_ψ₂, F_δ₁,
-    F_δ₂) by :class:`bikesim.sim.unmanned.TiltTorqueController` (minimum-norm efforts; the
-    platform's position held by a task-space PD, its rotation centred by a 30 N m/rad spring
-    and 3 N m s/rad damper so that a zero command keeps it level), and its range is what
-    those actuators can deliver at the nominal pose while holding the load
-    (:func:`available_tilt_torque`).  The frame feels the tilt torque's reaction while the
-    platform turns; a held torque ends with the platform at rest at B = T / 30 rad.
+    ``Box(low, high, (3,), float32)`` (``(6,)`` with ``mechanism_action="efforts"``).  Pedal
+    and steer torques [N m] come from their actuators' ``ctrlrange``.  The mechanism action
+    (``mechanism_action``) is realized at every physics step through the four mechanism
+    actuators (τ_ψ₁, τ_ψ₂, F_δ₁, F_δ₂) by a :class:`~bikesim.mechanism.servo.PlatformServo`
+    (native code inside ``mj_step``; minimum-norm efforts within their limits):
 
-    | Num | Action                                      | Min | Max | Actuator(s)            | Unit |
-    |-----|---------------------------------------------|-----|-----|------------------------|------|
-    | 0   | pedal torque on the rear wheel (forward > 0)| -50 | 50  | pedal                  | N m  |
-    | 1   | steer torque, frame to fork (right > 0)     | -20 | 20  | steer                  | N m  |
-    | 2   | tilt torque on the platform (right end down)| -T  | T   | the four mechanism ones| N m  |
+    * ``"shift"`` (default): the commanded **lateral position of the load** — the platform
+      shift u [m], positive to the right — within ±U, 95 % of the workspace's travel along u
+      (U = 0.176 m for the prototype, 0.120 m for the light 4 kg set).  The platform is
+      servoed there, level and at its height (each pose coordinate critically damped at
+      ω = 25 rad/s on its own inertia:
+      :func:`~bikesim.mechanism.servo.shift_servo`).  The frame feels, at the base joints, the
+      servo's reaction while the load accelerates (≈ −(m_platform + m_load) ü sideways at the
+      mount, leaning the frame away from the shift) and then the load's weight carried at u
+      (a lean moment ≈ (m_platform + m_load) g u towards the shift): a lean-torque input with a
+      reaction kick first.
+    * ``"rotation"``: the tilt torque on the platform about the crossbar axis [N m] (positive:
+      right end down), ±91.3 N m for the prototype (±34.2 N m for the light set: what the
+      actuators deliver at the nominal pose while holding the load), its position held by a task-space
+      PD and its rotation centred by 30 N m/rad, 3 N m s/rad (``UnmannedBicycle-v0``'s action:
+      :func:`~bikesim.mechanism.servo.rotation_servo`); the frame feels the reaction only
+      while the platform turns.
+    * ``"efforts"``: the raw actuator efforts (τ_ψ₁, τ_ψ₂ [N m], F_δ₁, F_δ₂ [N]) on their
+      actuators' ``ctrlrange`` (±``torque_limit``, ±``force_limit``), for research: nothing
+      holds the load but what the policy commands.
 
-    T = 34.2 N m for the default mechanism (tau_psi1, tau_psi2, force_delta1, force_delta2).
+    | Num | Action                                       | Min  | Max | Actuator(s)               | Unit   |
+    |-----|----------------------------------------------|------|-----|---------------------------|--------|
+    | 0   | pedal torque on the rear wheel (forward > 0) | -50  | 50  | pedal                     | N m    |
+    | 1   | steer torque, frame to fork (right > 0)      | -20  | 20  | steer                     | N m    |
+    | 2   | shift: load position u (right > 0)           | -U   | U   | the four, by the servo    | m      |
+    | 2   | rotation: tilt torque (right end down > 0)   | -T   | T   | the four, by the servo    | N m    |
+    | 2–5 | efforts: τ_ψ₁, τ_ψ₂, F_δ₁, F_δ₂              | -lim | lim | tau_psi1 … force_delta2   | N m, N |
 
     ## Observation Space
 
@@ -67,41 +102,45 @@ class UnmannedBicycleEnv(BicycleEnv):
     | Argument               | Default   | Meaning                                                  |
     |------------------------|-----------|----------------------------------------------------------|
     | ``mechanism``          | prototype | :class:`MechanismParameters`                             |
+    | ``mechanism_action``   | "shift"   | "shift", "rotation" or "efforts" (above)                 |
     | ``lock_steer``         | False     | hold the steer at zero; the steer action is ignored     |
-    | ``zero_tilt``          | False     | the tilt action is ignored: tilt torque zero (ablation)  |
+    | ``hands_free``         | False     | no steer torque (the steer free); steer action ignored  |
+    | ``zero_mechanism``     | False     | the mechanism action ignored: command zero (ablation)    |
     | ``initial_lean_range`` | None      | [rad]; start from a uniform lean in ± this (see below)   |
+    | ``cargo``              | None      | an off-centre load: a ``Cargo`` or a dict of its fields  |
 
     ``lock_steer=True`` stiffens the steer joint into a lock (:func:`bikesim.sim.unmanned.lock_steer`:
     its ``STEER_LOCK_STIFFNESS`` = 2·10⁴ N m/rad and ``STEER_LOCK_DAMPING`` = 200 N m s/rad
-    towards δ = 0, MuJoCo joint stiffness and damping, the damper integrated
-    implicitly; ≈ 45 Hz on the front assembly's 0.25 kg m² about the steer axis), with the
-    steer torque set to zero (the ignored steer action still counts in the ``effort`` reward
-    term); in the standstill runs the steer stays within 2e-4 rad of zero.
+    towards δ = 0, MuJoCo joint stiffness and damping, the damper integrated implicitly;
+    ≈ 45 Hz on the front assembly's 0.25 kg m² about the steer axis), with the steer torque
+    set to zero.  ``hands_free=True`` sets the steer torque to zero and leaves the steer free
+    (riding no-hands: the fork steers itself).  In both, the ignored steer action still counts
+    in the ``effort`` reward term.
 
-    ``zero_tilt=True`` keeps the action space (3,) but applies no tilt torque (the platform
-    held level by the realization's centring, as under a zero command); the ignored action
-    still counts in the ``effort`` term.  It poses the ablation of the tilt study
-    (``scripts/tilt_study.py``): the same env and task, without the third input.
+    ``zero_mechanism=True`` keeps the action space but applies a zero command (the load held
+    centred under ``"shift"``, no torque under ``"rotation"``; not defined for ``"efforts"``,
+    where zero efforts drop the load): the ablation of the mechanism studies — the same env
+    and task without the mechanism input.
 
     With ``initial_lean_range=a`` the episode starts at exactly ``initial_speed`` (default the
     target speed), steer zero, zero rates and a lean drawn uniformly from [−a, a] (the other
-    reset noise off).  Together with ``target_speed=0`` they pose the standstill task of issue #5
-    (balance at rest, steer locked, by the tilt torque alone; see
-    :class:`bikesim.control.unmanned.StandstillTiltController`).  From rest the tilt torque can
-    recover a lean only below :meth:`bikesim.reference.standstill.StandstillTiltModel.recoverable_lean`
-    (≈ 4.0 mrad for the default mechanism).
+    reset noise off).
+
+    ``cargo={"mass": 8, "offset": 0.2}`` fixes a cargo box (a pannier) to the rear frame that
+    far to one side, the side drawn at each reset (``env.cargo_side``); nothing observes it
+    directly: its weight leans the bicycle unless the load on the mechanism balances it.
 
     ## Version History
 
-    * v0: initial version; ``lock_steer`` and ``initial_lean_range`` added; after 0.1.0 the
-      tilt torque realized in native code and the defaults exact mode, 5 ms, 20 ms per env step
-      (were: fast mode, 0.25 ms × 40); ``zero_tilt`` added.
+    * v1: the mechanism action is the load's lateral position (``mechanism_action="shift"``;
+      v0's tilt torque is ``"rotation"``, the raw efforts ``"efforts"``); the default mechanism
+      is the design study's prototype (``docs/unmanned_design.md``); ``hands_free``;
+      ``zero_tilt`` is ``zero_mechanism``.
+    * v0: (:class:`UnmannedBicycleEnvV0`, kept unchanged) the tilt torque on the 4 kg
+      mechanism; ``lock_steer`` and ``initial_lean_range`` added; after 0.1.0 the tilt torque
+      realized in native code and the defaults exact mode, 5 ms, 20 ms per env step (were:
+      fast mode, 0.25 ms × 40); ``zero_tilt`` added.
     """
-
-    #: Centring of the platform rotation under the tilt torque [N m/rad], [N m s/rad]: a zero
-    #: command keeps the platform level; a constant one turns it to B = T / stiffness.
-    ROTATION_STIFFNESS = 30.0
-    ROTATION_DAMPING = 3.0
 
     observation_spec = UNMANNED_OBSERVATION
     defaults: EnvDefaults = UNMANNED
@@ -110,15 +149,39 @@ class UnmannedBicycleEnv(BicycleEnv):
         self,
         params: WhippleParameters | str = "crescendo",
         mechanism: MechanismParameters | None = None,
+        mechanism_action: str = "shift",
         lock_steer: bool = False,
+        hands_free: bool = False,
+        zero_mechanism: bool = False,
         initial_lean_range: float | None = None,
-        zero_tilt: bool = False,
+        cargo: Cargo | dict[str, float] | None = None,
         **kwargs: Any,
     ) -> None:
-        self.mechanism = mechanism if mechanism is not None else MechanismParameters()
-        for name, flag in (("lock_steer", lock_steer), ("zero_tilt", zero_tilt)):
+        self.mechanism = mechanism if mechanism is not None else PROTOTYPE
+        self.cargo = Cargo.from_any(cargo)
+        """The off-centre load (:class:`~bikesim.envs.disturbances.Cargo`), or None."""
+        self.cargo_side = 0.0
+        """The side of this episode's cargo: +1 right, −1 left (0 without cargo)."""
+        if not isinstance(self.mechanism, MechanismParameters):
+            raise ValueError(f"mechanism: must be a MechanismParameters, got {type(mechanism).__name__}")
+        if mechanism_action not in MECHANISM_ACTIONS:
+            raise ValueError(
+                f"mechanism_action: must be one of {', '.join(MECHANISM_ACTIONS)}, got {mechanism_action!r}"
+            )
+        for name, flag in (
+            ("lock_steer", lock_steer),
+            ("hands_free", hands_free),
+            ("zero_mechanism", zero_mechanism),
+        ):
             if not isinstance(flag, bool):
                 raise ValueError(f"{name}: must be True or False, got {flag!r}")
+        if lock_steer and hands_free:
+            raise ValueError("hands_free: the steer cannot be both locked and free (lock_steer=True)")
+        if zero_mechanism and mechanism_action == "efforts":
+            raise ValueError(
+                "zero_mechanism: not defined for mechanism_action='efforts' (zero efforts drop the load)"
+            )
+        self.mechanism_action = mechanism_action
         super().__init__(params=params, **kwargs)
         if initial_lean_range is not None and not (
             isinstance(initial_lean_range, int | float)
@@ -131,18 +194,21 @@ class UnmannedBicycleEnv(BicycleEnv):
             )
         self._init_kwargs.update(
             mechanism=self.mechanism,
+            mechanism_action=mechanism_action,
             lock_steer=lock_steer,
+            hands_free=hands_free,
+            zero_mechanism=zero_mechanism,
             initial_lean_range=initial_lean_range,
-            zero_tilt=zero_tilt,
+            cargo=cargo,
         )
-        self.lock_steer, self.zero_tilt = lock_steer, zero_tilt
+        self.lock_steer, self.hands_free, self.zero_mechanism = lock_steer, hands_free, zero_mechanism
         self.initial_lean_range = None if initial_lean_range is None else float(initial_lean_range)
         assert isinstance(self.sim, UnmannedSimulation)  # made by _make_simulation
         self.joints: MechanismJoints = self.sim.joints
         self.design_params = frozen_parameters(self.params, self.mechanism)
         m = self.sim.model
         self._steer = m.actuator(names.STEER_MOTOR).id
-        self._tilt = m.actuator(TILT_ACTUATOR).id
+        self._command = m.actuator(COMMAND_ACTUATOR).id if self.servo is not None else -1
         if lock_steer:
             lock_steer_joint(self.sim)
 
@@ -157,28 +223,88 @@ class UnmannedBicycleEnv(BicycleEnv):
         return super().reset(options={**(options or {}), "initial_state": state})
 
     def _make_simulation(self, mode: str, options: ModelOptions) -> Simulation:
-        self.tilt = TiltTorqueController(
-            self.mechanism,
-            g=self.params.g,
-            kp_rotation=self.ROTATION_STIFFNESS,
-            kd_rotation=self.ROTATION_DAMPING,
+        self.servo = make_servo(self.mechanism_action, self.params, self.mechanism)
+        """The mechanism action's servo (None for raw efforts); the native callback runs it."""
+        c = self.cargo
+        cargo = None if c is None else (c.mass, c.half_size, (c.x, 0.0, -c.height))
+        return UnmannedSimulation(
+            self.params, self.mechanism, mode=mode, options=options, servo=self.servo, cargo=cargo
         )
-        """The tilt torque's realization (its gains); the native callback runs it."""
-        return UnmannedSimulation(self.params, self.mechanism, mode=mode, options=options, tilt=self.tilt)
+
+    def _prepare_episode(self, rng: np.random.Generator) -> None:
+        if self.cargo is not None:
+            self.cargo_side = self.cargo.draw_side(rng)
+            assert isinstance(self.sim, UnmannedSimulation)
+            self.sim.place_cargo(self.cargo_side * self.cargo.offset)
 
     def _action_actuators(self) -> list[int]:
         m = self.sim.model
-        return [m.actuator(a).id for a in (names.PEDAL, names.STEER_MOTOR, TILT_ACTUATOR)]
+        mechanism = [COMMAND_ACTUATOR] if self.mechanism_action != "efforts" else list(MECHANISM_ACTUATORS)
+        return [m.actuator(a).id for a in (names.PEDAL, names.STEER_MOTOR, *mechanism)]
 
     def control_vector(self, action: FloatArray) -> FloatArray:
         ctrl = super().control_vector(action)
-        if self.lock_steer:
+        if self.lock_steer or self.hands_free:
             ctrl[..., self._steer] = 0.0
-        if self.zero_tilt:
-            ctrl[..., self._tilt] = 0.0
+        if self.zero_mechanism:
+            ctrl[..., self._command] = 0.0
         return ctrl
 
     def _extra_observation(self) -> list[float]:
         assert isinstance(self.sim, UnmannedSimulation)
         u, _, B, u_rate, _, B_rate = self.sim.platform().tolist()  # the native realization's
         return [u, B, u_rate, B_rate]
+
+
+class UnmannedBicycleEnvV0(UnmannedBicycleEnv):
+    """``bikesim/UnmannedBicycle-v0``, kept as it was: the 4 kg mechanism (preset
+    ``light-4kg``) driven by the **tilt torque** on its platform (``mechanism_action="rotation"``
+    of :class:`UnmannedBicycleEnv`), with ``zero_tilt`` for the ablation.  Policies trained on v0
+    run on it unchanged; new work uses ``UnmannedBicycle-v1``, whose load-position action moves
+    the load's centre of gravity (see ``CHANGELOG.md``).
+
+    | Num | Action                                       | Min   | Max  | Actuator(s)                 | Unit |
+    |-----|----------------------------------------------|-------|------|-----------------------------|------|
+    | 0   | pedal torque on the rear wheel (forward > 0) | -50   | 50   | pedal                       | N m  |
+    | 1   | steer torque, frame to fork (right > 0)      | -20   | 20   | steer                       | N m  |
+    | 2   | tilt torque on the platform (right end down) | -34.2 | 34.2 | the four, through the servo | N m  |
+
+    Arguments: those of ``Bicycle-v0`` plus ``mechanism`` (default: ``light-4kg``),
+    ``lock_steer``, ``initial_lean_range`` and ``zero_tilt`` (the tilt action ignored), as in
+    :class:`UnmannedBicycleEnv`.
+    """
+
+    def __init__(
+        self,
+        params: WhippleParameters | str = "crescendo",
+        mechanism: MechanismParameters | None = None,
+        lock_steer: bool = False,
+        initial_lean_range: float | None = None,
+        zero_tilt: bool = False,
+        **kwargs: Any,
+    ) -> None:
+        if not isinstance(zero_tilt, bool):
+            raise ValueError(f"zero_tilt: must be True or False, got {zero_tilt!r}")
+        super().__init__(
+            params=params,
+            mechanism=MECHANISM_PRESETS["light-4kg"] if mechanism is None else mechanism,
+            mechanism_action="rotation",
+            lock_steer=lock_steer,
+            zero_mechanism=zero_tilt,
+            initial_lean_range=initial_lean_range,
+            **kwargs,
+        )
+        for key in ("mechanism_action", "hands_free", "zero_mechanism"):
+            del self._init_kwargs[key]
+        self._init_kwargs["zero_tilt"] = zero_tilt
+        self.zero_tilt = zero_tilt
+
+
+def make_scenario(name: str, **overrides: Any) -> gym.Env:
+    """``gymnasium.make`` of ``UnmannedBicycle-v1`` set up as the scenario ``name``
+    (:data:`bikesim.envs.scenarios.SCENARIOS`), any argument overridden by ``overrides``
+    (e.g. ``zero_mechanism=True`` for the ablation, ``max_episode_steps``)."""
+    from bikesim.envs.registration import register_envs
+
+    register_envs()
+    return gym.make(SCENARIO_ENV_ID, **{**scenario(name).env_kwargs, **overrides})

@@ -4,7 +4,9 @@
   bicycle's parameter set :class:`UnmannedParameters` (bicycle + mechanism), its files and
   presets;
 * :mod:`~bikesim.mechanism.kinematics` — closed-form inverse and forward kinematics, the
-  velocity Jacobian, the force map and the minimum-norm efforts, the workspace.
+  velocity Jacobian, the force map and the minimum-norm efforts, the workspace;
+* :mod:`~bikesim.mechanism.servo` — :class:`PlatformServo`: how one command (a load position
+  or a tilt torque) becomes the four efforts.
 
 Both sides of every comparison use these: the MJCF model (:mod:`bikesim.model.unmanned`)
 and the analytic references (:mod:`bikesim.reference.mechanism_dynamics`).
@@ -27,17 +29,23 @@ from bikesim.mechanism.kinematics import (
     wrench_from_efforts,
 )
 from bikesim.mechanism.parameters import (
+    MECHANISM_PRESETS,
     UNMANNED_PRESETS,
     MechanismParameters,
     UnmannedParameters,
     resolve_any_parameters,
     save_unmanned_parameters,
 )
+from bikesim.mechanism.servo import KINDS as SERVO_KINDS
+from bikesim.mechanism.servo import PlatformServo, rotation_servo, shift_servo
 
 __all__ = [
+    "MECHANISM_PRESETS",
+    "SERVO_KINDS",
     "UNMANNED_PRESETS",
     "Joints",
     "MechanismParameters",
+    "PlatformServo",
     "Pose",
     "UnmannedParameters",
     "available_tilt_torque",
@@ -50,7 +58,9 @@ __all__ = [
     "platform_joints",
     "platform_state",
     "resolve_any_parameters",
+    "rotation_servo",
     "save_unmanned_parameters",
+    "shift_servo",
     "velocity_jacobian",
     "workspace_travel",
     "wrench_from_efforts",

@@ -13,7 +13,8 @@ that carries it.  An unmanned-bicycle file holds two tables: ``bicycle`` with ex
     m_load = 6.0
     stroke = 0.08
 
-The preset ``unmanned`` is the riderless ``crescendo`` bicycle with the default mechanism.
+The preset ``unmanned`` is the riderless ``crescendo`` bicycle with the design study's
+:data:`PROTOTYPE` mechanism, ``unmanned-4kg`` the same bicycle with the light 4 kg set.
 """
 
 from __future__ import annotations
@@ -50,10 +51,11 @@ MECHANISM_MAX = {
 class MechanismParameters:
     """Dimensions, joint ranges and actuator limits of the 2-RHR mechanism (SI units).
 
-    The defaults are a plausible prototype for a riderless bicycle: a 0.30 m base, a
-    0.16 m platform, 0.25 m branches, ±35° of branch rotation about the nominal and
-    ±60 mm of stroke, small geared motors (±15 N m) and screw actuators (±400 N), mounted
-    on the top tube 0.55 m ahead of the rear axle and 0.80 m up, carrying a 4 kg load.
+    The defaults are the first, light set (preset ``light-4kg``): a 0.30 m base, a 0.16 m
+    platform, 0.25 m branches, ±35° of branch rotation about the nominal and ±60 mm of
+    stroke, small geared motors (±15 N m) and screw actuators (±400 N), mounted on the top
+    tube 0.55 m ahead of the rear axle and 0.80 m up, carrying a 4 kg load.  The design
+    study's prototype, which carries 15 kg, is :data:`PROTOTYPE`.
     Inertias are derived from the masses and sizes: slender bars (m ℓ²/12 across,
     m r²/2 along) and a uniform cube load (m (2s)²/6).
     """
@@ -181,9 +183,34 @@ class UnmannedParameters:
         return cls(bicycle, mechanism)
 
 
-#: Named unmanned parameter sets that the CLI accepts in place of a file path.
+#: The design study's prototype (``scripts/mechanism_design.py`` → ``docs/unmanned_design.md``):
+#: a 15 kg payload (a 24 cm box of groceries or parcels, 70 % of the riderless bicycle's mass)
+#: on the crossbar at the default mount, ±100 mm of stroke and ±45° of branch rotation (±185 mm
+#: of lateral travel), 40 N m geared motors and 1.5 kN ball screws.  The default mechanism of
+#: ``UnmannedBicycle-v1`` and of the ``unmanned`` preset.
+PROTOTYPE = MechanismParameters(
+    m_load=15.0,
+    load_size=0.12,
+    load_height=0.12,
+    stroke=0.10,
+    psi_range=math.radians(45.0),
+    torque_limit=40.0,
+    force_limit=1500.0,
+)
+
+#: Named mechanisms: ``prototype`` (:data:`PROTOTYPE`) and ``light-4kg``, the first set (issue
+#: #4, the dataclass's defaults): a 4 kg load, ±60 mm and ±35°, 15 N m and 400 N —
+#: ``UnmannedBicycle-v0``'s mechanism.
+MECHANISM_PRESETS: dict[str, MechanismParameters] = {
+    "prototype": PROTOTYPE,
+    "light-4kg": MechanismParameters(),
+}
+
+#: Named unmanned parameter sets that the CLI accepts in place of a file path: the riderless
+#: Crescendo with each named mechanism.
 UNMANNED_PRESETS: dict[str, UnmannedParameters] = {
-    "unmanned": UnmannedParameters(CRESCENDO, MechanismParameters())
+    "unmanned": UnmannedParameters(CRESCENDO, PROTOTYPE),
+    "unmanned-4kg": UnmannedParameters(CRESCENDO, MechanismParameters()),
 }
 
 

@@ -39,7 +39,7 @@ from bikesim.envs.tasks import (
     waypoints,
     wrap_angle,
 )
-from bikesim.envs.unmanned import UnmannedBicycleEnv
+from bikesim.envs.unmanned import UnmannedBicycleEnv, UnmannedBicycleEnvV0
 from bikesim.mjx.physics import BatchedPhysics
 from bikesim.mjx.state import PipelineState, State
 
@@ -88,6 +88,8 @@ class BatchedBicycleEnv:
                 raise ValueError(f"{key}: the batched environment does not render")
         self.gym_env = self.gym_class(**kwargs)
         env = self.gym_env
+        if env.pushes is not None:
+            raise ValueError("pushes: the batched environment does not apply lateral pushes")
         self.physics = BatchedPhysics(env.sim, dtype, solver_tolerance, solver_iterations)
         self.dtype = self.physics.dtype
         self.frame_skip = env.frame_skip
@@ -273,21 +275,33 @@ class BatchedBicycleEnv:
 
 
 class BatchedUnmannedBicycleEnv(BatchedBicycleEnv):
-    """The gymnasium ``UnmannedBicycle-v0`` of the same arguments (``mechanism``,
-    ``lock_steer``, ``initial_lean_range``, ``zero_tilt`` included), functional and batched on
-    MJX: three actions (pedal, steer, tilt torque), 13 observations (the bicycle's, then the
-    platform's u, B and their rates); the tilt realization of :mod:`bikesim.mjx.tilt`."""
+    """The gymnasium ``UnmannedBicycle-v1`` of the same arguments (``mechanism``,
+    ``mechanism_action``, ``lock_steer``, ``hands_free``, ``zero_mechanism``,
+    ``initial_lean_range`` included), functional and batched on MJX: pedal, steer and the
+    mechanism action (three, or six with raw efforts), 13 observations (the bicycle's, then
+    the platform's u, B and their rates); the servo of :mod:`bikesim.mjx.servo`."""
 
-    gym_class = UnmannedBicycleEnv
+    gym_class: type[BicycleEnv] = UnmannedBicycleEnv
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        env = self.gym_env
+        assert isinstance(env, UnmannedBicycleEnv)
+        if env.cargo is not None:
+            raise ValueError("cargo: the batched environment does not place the cargo at reset")
+        if self.physics.servo is None:
+            raise ValueError(
+                "mechanism_action: the batched environment needs a servo ('shift' or 'rotation')"
+            )
 
     def control(self, action: jax.Array) -> jax.Array:
         ctrl = super().control(action)
         env = self.gym_env
         assert isinstance(env, UnmannedBicycleEnv)
-        if env.lock_steer:
+        if env.lock_steer or env.hands_free:
             ctrl = ctrl.at[env._steer].set(0.0)
-        if env.zero_tilt:
-            ctrl = ctrl.at[env._tilt].set(0.0)
+        if env.zero_mechanism:
+            ctrl = ctrl.at[env._command].set(0.0)
         return ctrl
 
     def _draw_start(self, key: jax.Array) -> tuple[jax.Array, ...]:
@@ -300,6 +314,12 @@ class BatchedUnmannedBicycleEnv(BatchedBicycleEnv):
         return jnp.asarray(self.initial_speed, self.dtype), lean, zero, zero, zero
 
     def _extra_observation(self, data: mjx.Data) -> tuple[jax.Array, ...]:
-        assert self.physics.tilt is not None
-        pose, rates, _ = self.physics.tilt.platform(data)
+        assert self.physics.servo is not None
+        pose, rates, _ = self.physics.servo.platform(data)
         return pose[0], pose[2], rates[0], rates[2]
+
+
+class BatchedUnmannedBicycleEnvV0(BatchedUnmannedBicycleEnv):
+    """The gymnasium ``UnmannedBicycle-v0`` (tilt torque, 4 kg mechanism, ``zero_tilt``) on MJX."""
+
+    gym_class = UnmannedBicycleEnvV0

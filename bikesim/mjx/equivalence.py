@@ -17,14 +17,15 @@ import jax.numpy as jnp
 import numpy as np
 
 from bikesim.envs.bicycle import BicycleEnv
-from bikesim.envs.unmanned import UnmannedBicycleEnv
-from bikesim.mjx.env import BatchedBicycleEnv, BatchedUnmannedBicycleEnv
+from bikesim.envs.unmanned import UnmannedBicycleEnv, UnmannedBicycleEnvV0
+from bikesim.mjx.env import BatchedBicycleEnv, BatchedUnmannedBicycleEnv, BatchedUnmannedBicycleEnvV0
 from bikesim.mjx.state import State
 
-#: The two bicycles: (gymnasium env, batched env).
+#: The bicycles: (gymnasium env, batched env); ``unmanned`` is ``UnmannedBicycle-v1``.
 BICYCLES: dict[str, tuple[type[BicycleEnv], type[BatchedBicycleEnv]]] = {
     "plain": (BicycleEnv, BatchedBicycleEnv),
     "unmanned": (UnmannedBicycleEnv, BatchedUnmannedBicycleEnv),
+    "unmanned-v0": (UnmannedBicycleEnvV0, BatchedUnmannedBicycleEnvV0),
 }
 
 

@@ -41,10 +41,10 @@ from bikesim.conventions import (
 )
 from bikesim.mjx.equality import ConnectBias
 from bikesim.mjx.rolling import Rolling, RollingLayout, constraint_forces, lowest_rim_point
-from bikesim.mjx.tilt import TiltRealization
+from bikesim.mjx.servo import ServoRealization
 from bikesim.model import names
 from bikesim.model.bicycle import FRAME_CONTYPE
-from bikesim.sim.simulation import TILT_NUMERIC, Simulation
+from bikesim.sim.simulation import SERVO_NUMERIC, Simulation
 from bikesim.states import BicycleMotion
 
 #: The classical RK4 tableau, by stage: the weight of the previous stage's rate, the node,
@@ -115,12 +115,12 @@ class BatchedPhysics:
         self._front_v = int(m.jnt_dofadr[m.joint(names.FRONT_WHEEL_JOINT).id])
         self._joint_types = tuple(int(t) for t in m.jnt_type)
         self._body_geom = np.asarray((m.geom_contype & FRAME_CONTYPE) != 0)
-        self.tilt = (
-            TiltRealization(mj)
-            if any(mj.numeric(i).name == TILT_NUMERIC for i in range(mj.nnumeric))
+        self.servo = (
+            ServoRealization(mj)
+            if any(mj.numeric(i).name == SERVO_NUMERIC for i in range(mj.nnumeric))
             else None
         )
-        """The unmanned bicycle's tilt-torque realization (models built with ``tilt=``)."""
+        """The unmanned bicycle's mechanism servo (models built with ``servo=``)."""
         self._data0 = self.put(mujoco.MjData(mj))  # the reference pose qpos0, at rest
 
     # -- data ----------------------------------------------------------------------------
@@ -172,10 +172,10 @@ class BatchedPhysics:
         return self._solve(d), rolling
 
     def step(self, d: mjx.Data) -> mjx.Data:
-        """One physics step with the controls in ``d.ctrl`` (the unmanned bicycle's tilt
-        realization sets its mechanism actuators' from the state at the step's start)."""
-        if self.tilt is not None:
-            d = self.tilt.apply(d)[0]
+        """One physics step with the controls in ``d.ctrl`` (the unmanned bicycle's mechanism
+        servo sets its mechanism actuators' from the state at the step's start)."""
+        if self.servo is not None:
+            d = self.servo.apply(d)[0]
         if self.mode != "exact":
             return mjx.implicit(self.model, self._fast_forward(d))
         return self._rk4(d)

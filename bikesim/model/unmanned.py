@@ -24,6 +24,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from bikesim.conventions import point_to_mujoco
 from bikesim.mechanism import Joints, MechanismParameters
 from bikesim.model import names
 from bikesim.model.bicycle import add_scene, build_bicycle_spec
@@ -37,6 +38,7 @@ PLATFORM = "platform"
 LOAD = "load"
 PLATFORM_HINGE = "platform_hinge"
 LOOP_CLOSURE = "loop_closure"
+CARGO = "cargo"
 MECHANISM_ACTUATORS = ("tau_psi1", "tau_psi2", "force_delta1", "force_delta2")
 
 
@@ -164,6 +166,34 @@ def _bar(
     body.mass = mass
     body.ipos = centre
     body.fullinertia = [tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]]
+
+
+def add_cargo(
+    spec: mujoco.MjSpec, p: WhippleParameters, mass: float, half_size: float, position: np.ndarray
+) -> None:
+    """A cargo box of ``mass`` [kg] and half-edge ``half_size`` [m] fixed to the rear frame
+    with its centre at ``position`` (x, y, z), Meijaard axes of the upright bicycle (origin at
+    the rear contact, y right, z down): a load carried off-centre (a pannier, a side bag).
+    Uniform-cube inertia; visual only (no collision).  Its lateral place can be changed
+    between episodes through ``model.body_pos``
+    (:meth:`bikesim.sim.unmanned.UnmannedSimulation.place_cargo`)."""
+    rear = spec.body(names.REAR_FRAME)
+    centre = point_to_mujoco(*position) - point_to_mujoco(0.0, 0.0, -p.rR)  # from the rear wheel centre
+    body = rear.add_body(name=CARGO, pos=centre)
+    body.explicitinertial = True
+    body.mass = mass
+    body.ipos = [0.0, 0.0, 0.0]
+    body.inertia = [mass * (2 * half_size) ** 2 / 6] * 3
+    body.add_geom(
+        name="cargo_box",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[half_size] * 3,
+        rgba=[0.2, 0.5, 0.8, 1.0],
+        contype=0,
+        conaffinity=0,
+        group=2,
+        mass=0.0,
+    )
 
 
 def build_unmanned_spec(

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikesim.mechanism import MechanismParameters, Pose
+from bikesim.mechanism.servo import PlatformServo, shift_servo
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.linear import canonical_matrices
 from bikesim.reference.unmanned import bicycle_masses, body_rotations, mechanism_masses, own_inertia_tensors
@@ -169,23 +170,58 @@ class StandstillTiltModel:
         [rad] (u held at zero) can bring the bicycle back (at rest, steer locked)."""
         return float(abs(self.beta[1]) * rotation_travel / self.mass_height)
 
-    def system(
-        self,
-        hold_stiffness: float,
-        hold_damping: float,
-        rotation_stiffness: float,
-        rotation_damping: float,
-    ) -> tuple[FloatArray, FloatArray]:
-        """(A 6×6, b 6) of ẋ = A x + b T on x = (φ, u, B, φ̇, u̇, Ḃ) with the platform driven as
-        the environment's tilt-torque realization does (``bikesim.sim.unmanned.TiltTorqueController``):
-        F_u = −k u − c u̇ (``hold_*`` [N/m], [N s/m]) and M_B = T − k_B B − c_B Ḃ
-        (``rotation_*`` [N m/rad], [N m s/rad]) for a tilt torque T [N m]."""
-        stiffness = self.stiffness - np.diag([0.0, hold_stiffness, rotation_stiffness])
-        damping = -np.diag([0.0, hold_damping, rotation_damping])
+    def system(self, servo: PlatformServo) -> tuple[FloatArray, FloatArray]:
+        """(A 6×6, b 6) of ẋ = A x + b c on x = (φ, u, B, φ̇, u̇, Ḃ) with the platform driven by
+        ``servo`` (:class:`~bikesim.mechanism.servo.PlatformServo`, as the environments
+        realize the mechanism command c): F_u and M_B of its law, linear in the pose, its
+        rates and c (w held at zero, the servo's weight feed-forward carrying the load)."""
+        k, d = np.array(servo.stiffness), np.array(servo.damping)
+        stiffness = self.stiffness - np.diag([0.0, k[0], k[2]])
+        damping = -np.diag([0.0, d[0], d[2]])
+        drive = np.array(servo.command_force) + k * np.array(servo.command_target)
         inverse = np.linalg.inv(self.mass)
         A = np.block([[np.zeros((3, 3)), np.eye(3)], [inverse @ stiffness, inverse @ damping]])
-        b = np.concatenate([np.zeros(3), inverse @ np.array([0.0, 0.0, 1.0])])
+        b = np.concatenate([np.zeros(3), inverse @ np.array([0.0, drive[0], drive[2]])])
         return A, b
+
+
+def platform_inertias(m: MechanismParameters, step: float = 1e-4) -> tuple[tuple[float, float, float], float]:
+    """The mechanism's own inertia along each platform coordinate (u [kg], w [kg], B [kg m²]),
+    frame held still at the nominal pose: Σ m |∂r/∂q|² + I (∂α/∂q)² over the six bodies (the
+    diagonal of the mass matrix of (u, w, B)), and Σ m ∂²z/∂B² [kg m²] (paper axes, z down),
+    which times g is the platform rotation's gravity stiffness K_BB = −∂²V/∂B² [N m/rad]
+    (positive: the load above the platform tips it over); central differences of step
+    ``step`` [m, rad]."""
+    nominal = Pose(0.0, 0.0, 0.0)
+    own = {name: float(tensor[0, 0]) for name, tensor in own_inertia_tensors(m, nominal).items()}
+    masses = {b.name: b.mass for b in mechanism_masses(m, nominal)}
+    inertia = []
+    for axis in range(3):
+        delta = np.zeros(3)
+        delta[axis] = step
+        plus = {b.name: b.com for b in mechanism_masses(m, Pose(*delta))}
+        minus = {b.name: b.com for b in mechanism_masses(m, Pose(*(-delta)))}
+        turn_plus, turn_minus = body_rotations(m, Pose(*delta)), body_rotations(m, Pose(*(-delta)))
+        total = 0.0
+        for name, mass in masses.items():
+            dr = (plus[name] - minus[name]) / (2 * step)
+            da = (turn_plus[name] - turn_minus[name]) / (2 * step)
+            total += mass * float(dr @ dr) + own[name] * da**2
+        inertia.append(total)
+
+    def moment_z(B: float) -> float:
+        return sum(b.mass * b.com[2] for b in mechanism_masses(m, Pose(0.0, 0.0, B)))
+
+    tipping = (moment_z(step) - 2 * moment_z(0.0) + moment_z(-step)) / step**2
+    return (inertia[0], inertia[1], inertia[2]), tipping
+
+
+def load_shift_servo(p: WhippleParameters, m: MechanismParameters, **gains: float) -> PlatformServo:
+    """The load-position servo (:func:`bikesim.mechanism.servo.shift_servo`) with its gains
+    from the mechanism's own inertias and the load's tipping stiffness
+    (:func:`platform_inertias`, g from ``p``); ``gains``: ``frequency``, ``damping_ratio``."""
+    inertia, tipping = platform_inertias(m)
+    return shift_servo(m, p.g, inertia, p.g * tipping, **gains)
 
 
 def standstill_tilt_model(

@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -66,6 +67,21 @@ INDEPENDENT_COORDINATES = (X, Y, PSI, PHI, DELTA, THETA_R, THETA_F, 13, 14, 15)
 
 #: Planar (p, q) → rear frame (paper axes): p along y, q along −z.
 _PLANE = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, -1.0]])
+
+
+@dataclass(frozen=True)
+class _MechanismBody:
+    """One mechanism body's kinematic terms at a state (world paper axes)."""
+
+    mass: float
+    offset: FloatArray
+    """From the rear wheel centre [m]."""
+    Jv: FloatArray
+    Jw: FloatArray
+    a_bias: FloatArray
+    alpha_bias: FloatArray
+    omega: FloatArray
+    inertia: FloatArray
 
 
 class UnmannedBicycleModel:
@@ -114,6 +130,22 @@ class UnmannedBicycleModel:
         M, h, G = np.zeros((16, 16)), np.zeros(16), np.zeros(16)
         M[:9, :9], h[:9], G[:9] = M9, h9, G9
 
+        for b in self._mechanism_bodies(q, qd, bpose, motion):
+            M += b.mass * b.Jv.T @ b.Jv + b.Jw.T @ b.inertia @ b.Jw
+            h += b.mass * b.Jv.T @ b.a_bias + b.Jw.T @ (
+                b.inertia @ b.alpha_bias + _cross(b.omega, b.inertia @ b.omega)
+            )
+            G += self.p.g * b.mass * b.Jv[2]
+        k = self.mechanism
+        qm, qdm = q[MECHANISM], qd[MECHANISM]
+        gamma = np.concatenate([bike.constraint_bias(bpose, motion, qdb), k.closure_bias(qm, qdm)])
+        return M, h, G, gamma
+
+    def _mechanism_bodies(
+        self, q: FloatArray, qd: FloatArray, bpose: BicyclePose, motion: Any
+    ) -> list[_MechanismBody]:
+        """Each mechanism body's Jacobians (16 physical coordinates), bias accelerations, angular
+        velocity, world inertia and world offset from the rear wheel centre (module docstring)."""
         k = self.mechanism
         qm, qdm = q[MECHANISM], qd[MECHANISM]
         bodies = k.bodies(qm, qdm)
@@ -125,6 +157,7 @@ class UnmannedBicycleModel:
         rho = self.mount + bodies.com @ _PLANE.T  # (6, 3) in the rear frame
         r = rho @ R.T  # (6, 3) world directions from the rear wheel centre
         rates = k.rotation_rates @ qdm  # θ̇_k
+        out = []
         for i in range(6):
             Jv = np.zeros((3, 16))
             Jv[:, 0:3] = np.eye(3)
@@ -140,16 +173,42 @@ class UnmannedBicycleModel:
                 + 2.0 * _cross(w_B, rho_dot)
                 + RE @ bodies.bias[i]
             )
-            omega = w_B - rates[i] * n_x
-            alpha_bias = al_B - rates[i] * _cross(w_B, n_x)
             a3 = RE @ bodies.axis[i]
-            inertia = k.alpha[i] * np.eye(3) + k.beta[i] * np.outer(a3, a3)
-            mass = k.masses[i]
-            M += mass * Jv.T @ Jv + Jw.T @ inertia @ Jw
-            h += mass * Jv.T @ a_bias + Jw.T @ (inertia @ alpha_bias + _cross(omega, inertia @ omega))
-            G += self.p.g * mass * Jv[2]
-        gamma = np.concatenate([bike.constraint_bias(bpose, motion, qdb), k.closure_bias(qm, qdm)])
-        return M, h, G, gamma
+            out.append(
+                _MechanismBody(
+                    mass=float(k.masses[i]),
+                    offset=r[i],
+                    Jv=Jv,
+                    Jw=Jw,
+                    a_bias=a_bias,
+                    alpha_bias=al_B - rates[i] * _cross(w_B, n_x),
+                    omega=w_B - rates[i] * n_x,
+                    inertia=k.alpha[i] * np.eye(3) + k.beta[i] * np.outer(a3, a3),
+                )
+            )
+        return out
+
+    def mechanism_wrench(
+        self, q: FloatArray, qd: FloatArray, qdd: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """The force [N] and the moment about the mounting point [N m] that the mechanism
+        exerts on the rear frame (world paper axes) in the motion (q, q̇, q̈): by Newton and
+        Euler over its six bodies, minus what the rear frame must supply to move them as they
+        move against gravity — F = −Σ m (a − g), M = −Σ [ρ × m (a − g) + I α + ω × I ω] with ρ
+        from the mount (gravity along +z, paper axes)."""
+        bpose = self.bicycle.pose(q[list(BICYCLE)])
+        motion = self.bicycle.motion(bpose, qd[list(BICYCLE)])
+        mount = bpose.R[0] @ self.mount
+        g = np.array([0.0, 0.0, self.p.g])
+        force, moment = np.zeros(3), np.zeros(3)
+        for b in self._mechanism_bodies(q, qd, bpose, motion):
+            pull = b.mass * (b.Jv @ qdd[:16] + b.a_bias - g)
+            alpha = b.Jw @ qdd[:16] + b.alpha_bias
+            force -= pull
+            moment -= (
+                _cross(b.offset - mount, pull) + b.inertia @ alpha + _cross(b.omega, b.inertia @ b.omega)
+            )
+        return force, moment
 
     def accelerations(
         self,

@@ -20,8 +20,9 @@ leaves no partial file (and keeps any older file of the same name intact).
 
 File format
 -----------
-N = episodes, T = steps, ``obs_dim`` = 9, ``nu`` = 2 (``bikesim/UnmannedBicycle-v0``:
-13 and 3, the sidecar's ``observation_units`` name them).  Episode ``i`` is reset with seed
+N = episodes, T = steps, ``obs_dim`` = 9, ``nu`` = 2 (``bikesim/UnmannedBicycle-v1``:
+13 and 3, or 6 with raw efforts; the sidecar's ``observation_units`` name them).
+Episode ``i`` is reset with seed
 ``seed + i``.  ``lengths[i]`` is the number of control steps it actually ran (≤ T; fewer
 when it terminated, or when the env's ``TimeLimit`` truncated it); every float array is
 NaN after the end (``times``/``observations`` from index ``lengths[i] + 1``, the others

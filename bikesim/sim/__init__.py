@@ -9,7 +9,7 @@
 * :mod:`~bikesim.sim.rolling` — the knife-edge rolling constraints (mathematics);
 * :mod:`~bikesim.sim.native` — the compiled callback that enforces them inside MuJoCo;
 * :mod:`~bikesim.sim.unmanned` — :class:`UnmannedSimulation`, the mechanism's joints and
-  its actuation (platform-pose servo, tilt-torque realization, steer lock).
+  its actuation (platform-pose servo, the mechanism command's realization, steer lock).
 
 Names are imported from their submodules on first use, so ``bikesim.sim.modes`` can be
 imported without mujoco.
@@ -38,7 +38,6 @@ _EXPORTS = {
     "install_native_callback": "native",
     "MechanismJoints": "unmanned",
     "PlatformPoseController": "unmanned",
-    "TiltTorqueController": "unmanned",
     "UnmannedSimulation": "unmanned",
     "lock_steer": "unmanned",
 }
@@ -54,7 +53,6 @@ __all__ = [
     "Simulation",
     "SimulationDiverged",
     "SimulationRun",
-    "TiltTorqueController",
     "UnmannedSimulation",
     "UprightState",
     "check_mode",
@@ -75,7 +73,6 @@ if TYPE_CHECKING:
     from bikesim.sim.unmanned import (
         MechanismJoints,
         PlatformPoseController,
-        TiltTorqueController,
         UnmannedSimulation,
         lock_steer,
     )

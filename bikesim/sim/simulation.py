@@ -47,7 +47,7 @@ FloatArray = NDArray[np.float64]
 
 #: Names of the custom numerics that switch the native callback's parts on for a model.
 KNIFE_EDGE_NUMERIC = "bikesim_knife_edge"
-TILT_NUMERIC = "bikesim_tilt"
+SERVO_NUMERIC = "bikesim_servo"
 _EXACT_INTEGRATORS = {
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
     "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
@@ -84,8 +84,8 @@ class Simulation(Physics):
         tyres will do (:class:`~bikesim.sim.unmanned.UnmannedSimulation` passes the unmanned
         bicycle's); in the exact mode its ``connect`` equalities (loop closures) are enforced
         and its joint limits by the same callback as the rolling constraints (MuJoCo's soft
-        equalities and limits are then off), and a numeric ``bikesim_tilt`` switches the
-        callback's tilt-torque realization on.
+        equalities and limits are then off), and a numeric ``bikesim_servo`` switches the
+        callback's mechanism servo on.
     """
 
     def __init__(
@@ -110,8 +110,8 @@ class Simulation(Physics):
             spec = build_scene_spec(params, self.options)
         connects = [e for e in spec.equalities if e.type == mujoco.mjtEq.mjEQ_CONNECT]
         limited = limited_joints(spec)
-        self._native = mode == "exact" or any(n.name == TILT_NUMERIC for n in spec.numerics)
-        """Whether the native callback acts on this model (exact mode, tilt torque)."""
+        self._native = mode == "exact" or any(n.name == SERVO_NUMERIC for n in spec.numerics)
+        """Whether the native callback acts on this model (exact mode, mechanism servo)."""
         if self._native:
             spec.nuserdata = max(spec.nuserdata, USERDATA)
         if mode == "exact":
@@ -284,6 +284,18 @@ class Simulation(Physics):
     run = sample_run
 
     # -- physical accessors (Meijaard conventions) --------------------------------------
+
+    def push(self, force: float) -> None:
+        """Apply a horizontal force [N] across the rear frame at its centre of mass — positive
+        to the right (Meijaard's y), perpendicular to the frame's heading in the ground plane —
+        held over the following steps until changed (0 removes it; a reset clears it):
+        MuJoCo's ``xfrc_applied`` of the rear frame, its direction fixed at the call."""
+        self._sync()
+        left = self.data.xmat[self._rear_frame].reshape(3, 3)[:, 1]  # the frame's +y: left (MuJoCo)
+        across = np.array([left[0], left[1], 0.0])
+        norm = math.hypot(left[0], left[1])
+        self.data.xfrc_applied[self._rear_frame, :3] = 0.0 if norm == 0.0 else -float(force) * across / norm
+        self.data.xfrc_applied[self._rear_frame, 3:] = 0.0
 
     def yaw_roll_pitch(self) -> tuple[float, float, float]:
         """Rear frame (ψ, φ, θ) [rad]."""

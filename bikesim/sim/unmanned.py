@@ -8,8 +8,9 @@ and their actuation.
   plus a feed-forward of the efforts that hold the platform and load against gravity
   (minimum-norm through the force map).  Targets from the inverse kinematics are
   consistent, so the redundant loops do not fight at the target;
-* :class:`TiltTorqueController` — a commanded tilt torque realized through the four
-  actuators (what ``UnmannedBicycle-v0``'s third action drives);
+* :class:`UnmannedSimulation` with ``servo=`` — a mechanism command (load position or tilt
+  torque, :mod:`bikesim.mechanism.servo`) realized through the four actuators by the native
+  callback (what the unmanned environments' mechanism action drives);
 * :func:`lock_steer` — the steer held at zero by a stiff spring and damper, as a
   mechanical lock would.
 
@@ -19,44 +20,77 @@ The controllers that balance and steer the unmanned bicycle build on these and l
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from bikesim.conventions import point_to_mujoco
 from bikesim.mechanism import Joints as JointValues
 from bikesim.mechanism import (
     MechanismParameters,
     Pose,
-    available_tilt_torque,
     effort_limits,
     efforts_for_wrench,
     forward_kinematics,
     inverse_kinematics,
-    min_norm_efforts,
     platform_state,
 )
+from bikesim.mechanism.servo import PlatformServo
 from bikesim.model import ModelOptions, names
 from bikesim.model.unmanned import (
+    CARGO,
     DELTA_JOINTS,
     MECHANISM_ACTUATORS,
     PSI_JOINTS,
+    add_cargo,
     build_unmanned_scene_spec,
     joint_positions,
 )
 from bikesim.parameters import CRESCENDO, WhippleParameters
 from bikesim.sim.modes import DEFAULT_MODE
 from bikesim.sim.native import PLATFORM
-from bikesim.sim.simulation import TILT_NUMERIC, Simulation
+from bikesim.sim.simulation import SERVO_NUMERIC, Simulation
 
 FloatArray = NDArray[np.float64]
 
-#: The force-free actuator whose control is the commanded tilt torque (``tilt=`` models).
-TILT_ACTUATOR = "tilt"
-#: Length of the ``bikesim_tilt`` numeric (``native/callback.c``).
-TILT_NUMERIC_SIZE = 29
+#: The force-free actuator whose control is the mechanism command (``servo=`` models).
+COMMAND_ACTUATOR = "mechanism_command"
+#: The ``bikesim_servo`` numeric of ``native/callback.c``: (name, size) of each field, in
+#: order; its offsets are the C enum ``SV_*`` (checked equal by ``tests/sim/test_native_servo.py``).
+SERVO_LAYOUT: tuple[tuple[str, int], ...] = (
+    ("command_actuator", 1),
+    ("actuators", 4),
+    ("qposadr", 4),
+    ("dofadr", 4),
+    ("psi0", 1),
+    ("b", 1),
+    ("a", 1),
+    ("L", 1),
+    ("h0", 1),
+    ("limits", 4),
+    ("stiffness", 3),
+    ("damping", 3),
+    ("hold", 3),
+    ("command_target", 3),
+    ("command_force", 3),
+    ("weight", 1),
+)
+#: Where each field of :data:`SERVO_LAYOUT` starts.
+SERVO_OFFSETS: dict[str, int] = {
+    name: sum(size for _, size in SERVO_LAYOUT[:i]) for i, (name, _) in enumerate(SERVO_LAYOUT)
+}
+#: The numeric's length.
+SERVO_SIZE = sum(size for _, size in SERVO_LAYOUT)
+
+
+def servo_field(numbers: Sequence[float], name: str) -> list[float]:
+    """The field ``name`` of a ``bikesim_servo`` numeric's data."""
+    start = SERVO_OFFSETS[name]
+    size = dict(SERVO_LAYOUT)[name]
+    return [float(x) for x in numbers[start : start + size]]
 
 
 class UnmannedSimulation(Simulation):
@@ -67,13 +101,16 @@ class UnmannedSimulation(Simulation):
     rolling constraints.  Other arguments as :class:`~bikesim.sim.Simulation`;
     :attr:`joints` reaches the mechanism.
 
-    With ``tilt`` (a :class:`TiltTorqueController`: its gains, hold point and centring), the
-    model gets a force-free actuator ``tilt`` whose control is the commanded tilt torque
-    [N m] (its range what the mechanism delivers while holding the load,
-    :func:`~bikesim.mechanism.available_tilt_torque`), and the native callback realizes it
-    through the four mechanism actuators at every physics step, inside ``mj_step`` — the
-    controller's computation in C, the efforts held over each step as the Python realization
-    holds them (:meth:`tilt_command` sets it).
+    With ``servo`` (a :class:`~bikesim.mechanism.servo.PlatformServo`: what the command is,
+    its gains and range), the model gets a force-free actuator ``mechanism_command`` whose
+    control is the command (a load position [m] or a tilt torque [N m], within the servo's
+    range), and the native callback realizes it through the four mechanism actuators at every
+    physics step, inside ``mj_step`` — :meth:`PlatformServo.efforts` in C, the efforts held
+    over each step as the Python realization holds them (:meth:`command` sets it).
+
+    With ``cargo`` = (mass [kg], half-edge [m], centre (x, y, z) [m], Meijaard axes of the
+    upright bicycle), a cargo box rides fixed on the rear frame
+    (:func:`bikesim.model.unmanned.add_cargo`); :meth:`place_cargo` moves it sideways.
     """
 
     def __init__(
@@ -85,63 +122,84 @@ class UnmannedSimulation(Simulation):
         baumgarte_timeconst: float | None = None,
         exact_integrator: str = "rk4",
         *,
-        tilt: TiltTorqueController | None = None,
+        servo: PlatformServo | None = None,
+        cargo: tuple[float, float, tuple[float, float, float]] | None = None,
     ) -> None:
         self.mechanism = mechanism if mechanism is not None else MechanismParameters()
-        self.tilt = tilt
+        self.servo = servo
         o = options or ModelOptions()
         spec = build_unmanned_scene_spec(params, self.mechanism, o)
-        if tilt is not None:
-            m = self.mechanism
-            weight = (m.m_platform + m.m_load) * params.g
-            limit = available_tilt_torque(m, Pose(0.0, 0.0, 0.0), weight)
+        if cargo is not None:
+            mass, half_size, position = cargo
+            add_cargo(spec, params, mass, half_size, np.asarray(position, dtype=float))
+        if servo is not None:
             spec.add_actuator(
-                name=TILT_ACTUATOR,
+                name=COMMAND_ACTUATOR,
                 target=PSI_JOINTS[0],
                 trntype=mujoco.mjtTrn.mjTRN_JOINT,
                 gear=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                ctrlrange=[-limit, limit],
+                ctrlrange=[-servo.command_range, servo.command_range],
                 ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
             )
-            spec.add_numeric(name=TILT_NUMERIC, size=TILT_NUMERIC_SIZE)  # filled once compiled
+            spec.add_numeric(name=SERVO_NUMERIC, size=SERVO_SIZE)  # filled once compiled
         super().__init__(params, mode, o, baumgarte_timeconst, exact_integrator, spec=spec)
         self.joints = MechanismJoints(self)
-        if tilt is not None:
-            self._tilt_actuator = self.model.actuator(TILT_ACTUATOR).id
-            self.model.numeric(TILT_NUMERIC).data[:] = self._tilt_layout(tilt)
+        self._cargo = self.model.body(CARGO).id if cargo is not None else -1
+        if servo is not None:
+            self._command_actuator = self.model.actuator(COMMAND_ACTUATOR).id
+            self.model.numeric(SERVO_NUMERIC).data[:] = self._servo_numbers(servo)
             self.forward()
 
-    def _tilt_layout(self, tilt: TiltTorqueController) -> list[float]:
-        """The ``bikesim_tilt`` numeric of ``native/callback.c``."""
+    def _servo_numbers(self, servo: PlatformServo) -> list[float]:
+        """The ``bikesim_servo`` numeric (:data:`SERVO_LAYOUT`)."""
         m, mech = self.model, self.mechanism
         joints = PSI_JOINTS + DELTA_JOINTS
-        layout = [float(self._tilt_actuator)]
-        layout += [float(m.actuator(a).id) for a in MECHANISM_ACTUATORS]
-        layout += [float(m.joint(j).qposadr[0]) for j in joints]
-        layout += [float(m.joint(j).dofadr[0]) for j in joints]
-        layout += [mech.nominal_angle, mech.b, mech.a, mech.L, mech.nominal_height]
-        layout += [float(x) for x in effort_limits(mech)]
-        weight = (mech.m_platform + mech.m_load) * tilt.g
-        layout += [tilt.kp, tilt.kd, tilt.hold[0], tilt.hold[1], tilt.kp_rotation, tilt.kd_rotation, weight]
-        assert len(layout) == TILT_NUMERIC_SIZE
+        fields: dict[str, list[float]] = {
+            "command_actuator": [float(self._command_actuator)],
+            "actuators": [float(m.actuator(a).id) for a in MECHANISM_ACTUATORS],
+            "qposadr": [float(m.joint(j).qposadr[0]) for j in joints],
+            "dofadr": [float(m.joint(j).dofadr[0]) for j in joints],
+            "psi0": [mech.nominal_angle],
+            "b": [mech.b],
+            "a": [mech.a],
+            "L": [mech.L],
+            "h0": [mech.nominal_height],
+            "limits": [float(x) for x in effort_limits(mech)],
+        }
+        numbers = servo.as_numbers()
+        for name in ("stiffness", "damping", "hold", "command_target", "command_force"):
+            fields[name], numbers = numbers[:3], numbers[3:]
+        fields["weight"] = numbers
+        layout = [x for name, size in SERVO_LAYOUT for x in fields[name]]
+        assert [len(fields[name]) for name, _ in SERVO_LAYOUT] == [size for _, size in SERVO_LAYOUT]
         return layout
 
     def platform(self) -> FloatArray:
         """The platform pose (u [m], w [m], B [rad]) and its rates (u̇, ẇ, Ḃ) from the joint state
-        (:func:`bikesim.mechanism.platform_state`): with ``tilt=``, as the native realization
+        (:func:`bikesim.mechanism.platform_state`): with ``servo=``, as the native realization
         computed them for the current state; otherwise in Python."""
-        if self.tilt is not None:
+        if self.servo is not None:
             self._sync()
             return self.data.userdata[PLATFORM].copy()
         pose, rates, _ = platform_state(self.mechanism, self.joints.positions(), self.joints.rates())
         return np.array([pose.u, pose.w, pose.B, *rates])
 
-    def tilt_command(self, torque: float) -> None:
-        """Command the tilt torque [N m] that the native realization applies from the next
-        step on (needs ``tilt=``; the actuator range clips it, as MuJoCo clips controls)."""
-        if self.tilt is None:
-            raise ValueError("tilt_command: this simulation was built without tilt=")
-        self.data.ctrl[self._tilt_actuator] = torque
+    def place_cargo(self, offset: float) -> None:
+        """Move the cargo (built with ``cargo=``) to ``offset`` [m] to the right of the frame's
+        mid-plane (Meijaard's y), its height and place along the frame kept; for a new
+        episode (call before :meth:`set_upright`)."""
+        if self._cargo < 0:
+            raise ValueError("place_cargo: this simulation was built without cargo=")
+        self.model.body_pos[self._cargo, 1] = point_to_mujoco(0.0, offset, 0.0)[1]
+        self._stale = True
+
+    def command(self, value: float) -> None:
+        """Set the mechanism command (a load position [m] or a tilt torque [N m], as the servo
+        says) that the native realization applies from the next step on (needs ``servo=``; the
+        actuator range clips it, as MuJoCo clips controls)."""
+        if self.servo is None:
+            raise ValueError("command: this simulation was built without servo=")
+        self.data.ctrl[self._command_actuator] = value
 
 
 class MechanismJoints:
@@ -200,6 +258,16 @@ class MechanismJoints:
         """Set the four actuators' controls (τ_ψ₁, τ_ψ₂ [N m], F_δ₁, F_δ₂ [N])."""
         self.data.ctrl[self._actuators] = efforts
 
+    def efforts(self) -> FloatArray:
+        """The four actuators' controls now (τ_ψ₁, τ_ψ₂ [N m], F_δ₁, F_δ₂ [N]): what a servo
+        wrote at the last forward or step."""
+        return self.data.ctrl[self._actuators].copy()
+
+    def set_rates(self, rates: FloatArray) -> None:
+        """Set the joint rates (ψ̇₁, ψ̇₂, δ̇₁, δ̇₂) [rad/s, m/s], as given (consistency is the
+        caller's; the loop closure then pulls them together)."""
+        self.data.qvel[self._v] = rates
+
 
 @dataclass
 class PlatformPoseController:
@@ -226,43 +294,6 @@ class PlatformPoseController:
         feedforward = efforts_for_wrench(m, pose, np.array([0.0, weight, 0.0]))
         limits = effort_limits(m)
         return np.clip(feedforward + kp * (target - positions) - kd * rates, -limits, limits)
-
-
-@dataclass
-class TiltTorqueController:
-    """Realizes a commanded tilt torque through the four mechanism actuators.
-
-    The tilt torque T [N m] is the moment about the crossbar (forward) axis that the mechanism
-    exerts on the platform, positive in the sense of B and of the lean (right side down);
-    its reaction acts on the rear frame through the base joints, and nothing else pushes on
-    the frame.  The efforts are the minimum-norm (limit-weighted) solution of
-    Jᵀ efforts = (F_u, F_w + (m_platform + m_load) g, T) (:func:`efforts_for_wrench`),
-    where F_u, F_w hold the platform's position at (u, w) = ``hold`` with a task-space PD
-    (``kp`` [N/m], ``kd`` [N s/m]).  The rotation B is left to the torque, except for an
-    optional centring spring and damper (``kp_rotation`` [N m/rad], ``kd_rotation``
-    [N m s/rad], default 0) added to the moment, which keeps a zero command from letting
-    the platform tip over; with it a constant torque turns the platform to B = T/kp_rotation
-    and the frame feels the torque only while the platform turns.  Efforts beyond a limit
-    are scaled down together (direction kept).
-    """
-
-    mechanism: MechanismParameters
-    g: float = 9.81
-    kp: float = 2000.0
-    kd: float = 80.0
-    hold: tuple[float, float] = (0.0, 0.0)
-    kp_rotation: float = 0.0
-    kd_rotation: float = 0.0
-
-    def efforts(self, torque: float, positions: FloatArray, rates: FloatArray) -> FloatArray:
-        m = self.mechanism
-        pose, pose_rates, J = platform_state(m, positions, rates)
-        weight = (m.m_platform + m.m_load) * self.g
-        force_u = self.kp * (self.hold[0] - pose.u) - self.kd * pose_rates[0]
-        force_w = self.kp * (self.hold[1] - pose.w) - self.kd * pose_rates[1] + weight
-        moment = float(torque) - self.kp_rotation * pose.B - self.kd_rotation * pose_rates[2]
-        efforts = min_norm_efforts(m, pose, np.array([force_u, force_w, moment]), jacobian=J)
-        return np.asarray(efforts / max(1.0, float(np.max(np.abs(efforts) / effort_limits(m)))))
 
 
 #: The steer lock of :func:`lock_steer` [N m/rad], [N m s/rad]: ≈ 45 Hz and overdamped on the

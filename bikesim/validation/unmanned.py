@@ -8,7 +8,12 @@ Where simulation and reference meet for the mechanism:
   the constrained Lagrange equations (:class:`~bikesim.reference.mechanism_dynamics.FixedBaseMechanism`);
 * **the whole bicycle** — lean and steer of the unmanned bicycle with the platform held or
   driven along a prescribed motion, MuJoCo vs the 18-coordinate reference
-  (:class:`~bikesim.reference.unmanned_dynamics.UnmannedReferenceSimulator`).
+  (:class:`~bikesim.reference.unmanned_dynamics.UnmannedReferenceSimulator`);
+* **the mechanism's wrench on the frame** — the force and moment the mechanism exerts on the
+  rear frame for the efforts of the native load-position servo, MuJoCo (Newton–Euler over its
+  bodies from MuJoCo's accelerations) vs the reference
+  (:meth:`~bikesim.reference.unmanned_dynamics.UnmannedBicycleModel.mechanism_wrench`) given the
+  same efforts (:func:`compare_frame_wrench`).
 
 A platform motion is *prescribed* through the actuators, as a real one is: the
 actuator-level servo :class:`~bikesim.sim.unmanned.PlatformPoseController` tracks the commanded
@@ -27,6 +32,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from bikesim.conventions import point_from_mujoco
 from bikesim.mechanism import Joints as JointValues
 from bikesim.mechanism import MechanismParameters, Pose, forward_kinematics, inverse_kinematics
 from bikesim.model import ModelOptions, names
@@ -34,6 +40,7 @@ from bikesim.model.unmanned import LOOP_CLOSURE, PLATFORM, build_unmanned_spec
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.mechanism_dynamics import FixedBaseMechanism
 from bikesim.reference.nonlinear import Torques
+from bikesim.reference.standstill import load_shift_servo
 from bikesim.reference.unmanned import static_balance_lean
 from bikesim.reference.unmanned_dynamics import MECHANISM, UnmannedReferenceSimulator, UnmannedTrajectory
 from bikesim.sim.physics import SimulationDiverged
@@ -293,6 +300,10 @@ UNMANNED_TOLERANCES = {
     "welded_relative": {"exact": 1e-4, "fast": 1e-3},
     "ride_angle": {"exact": 1e-4, "fast": 5e-3},
     "static_offset": {"exact": 1e-12, "fast": 1e-12},
+    # The mechanism's wrench on the frame for the load-position servo's efforts, relative to
+    # the largest component: the exact mode's loop closure is exact (1e-13 measured); the fast
+    # mode's soft connect and tyres let 2.5e-2 through at a saturated command step.
+    "frame_wrench": {"exact": 1e-10, "fast": 5e-2},
 }
 _WELDED_INTEGRATOR = {"exact": "rk4", "fast": "implicitfast"}
 #: The whole-bicycle runs of the regression: 5.5 m/s after a 0.3 rad/s lean-rate kick, 3 s.
@@ -308,7 +319,9 @@ def unmanned_regression_report(
     """The unmanned bicycle's regression quantities for one contact mode: the welded-frame
     platform trajectory, lean and steer of the whole bicycle with the platform held and
     driven, steady turns with the platform shifted and turned
-    (:mod:`bikesim.validation.unmanned_turns`), and the static balance lean."""
+    (:mod:`bikesim.validation.unmanned_turns`), the force and moment the mechanism exerts on the
+    frame for the load-position servo's efforts (:func:`compare_frame_wrench`), and the static
+    balance lean."""
     say = progress or (lambda _message: None)
     rows = []
     say("mechanism on a welded frame, 2 s")
@@ -341,6 +354,20 @@ def unmanned_regression_report(
             )
     say("steady turns, platform shifted and turned")
     rows += unmanned_turn_rows(params, m, mode)
+    say("the load-position servo's wrench on the frame")
+    for case, state, pose, command in FRAME_WRENCH_CASES:
+        wrench = compare_frame_wrench(params, m, state, pose, command, mode)
+        simulated, predicted = wrench.lean_moment
+        rows.append(
+            Row(
+                f"load-position servo, {case}: the mechanism's moment on the frame about the crossbar "
+                "axis; max wrench error / largest component [N m]",
+                simulated,
+                predicted,
+                wrench.error,
+                UNMANNED_TOLERANCES["frame_wrench"][mode],
+            )
+        )
     say("static balance")
     for u in (-0.06, 0.06):
         lean, offset = static_balance_residual(params, m, Pose(u, 0.0, 0.0))
@@ -355,3 +382,110 @@ def unmanned_regression_report(
             )
         )
     return rows
+
+
+#: The states of the frame-wrench check: (upright state, platform pose, servo command).
+FRAME_WRENCH_CASES = (
+    ("at rest, load centred, command +0.1 m", UprightState(speed=0.0), Pose(0.0, 0.0, 0.0), 0.1),
+    ("at rest leaning 0.05 rad, load at +0.08 m, command -0.1 m", UprightState(speed=0.0, lean=0.05),
+     Pose(0.08, 0.0, 0.0), -0.1),
+    ("5.5 m/s, lean 0.1 rad, lean rate 0.3 rad/s, platform (-0.06 m, 0, 0.1 rad), command +0.05 m",
+     UprightState(speed=5.5, lean=0.1, steer=0.05, lean_rate=0.3), Pose(-0.06, 0.0, 0.1), 0.05),
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class FrameWrench:
+    """The force [N] and moment about the mounting point [N m] that the mechanism exerts on
+    the rear frame (world, paper axes), MuJoCo and reference, for the same state and efforts."""
+
+    efforts: FloatArray
+    mujoco_force: FloatArray
+    mujoco_moment: FloatArray
+    reference_force: FloatArray
+    reference_moment: FloatArray
+    lean_axis: FloatArray
+    """The rear frame's forward (crossbar) axis, world paper axes: the lean moment is along it."""
+
+    @property
+    def lean_moment(self) -> tuple[float, float]:
+        """(MuJoCo, reference) moment about the crossbar axis [N m]."""
+        return float(self.mujoco_moment @ self.lean_axis), float(self.reference_moment @ self.lean_axis)
+
+    @property
+    def error(self) -> float:
+        """max |MuJoCo − reference| over the force and moment components, relative to the
+        largest reference component."""
+        diff = np.concatenate(
+            [self.mujoco_force - self.reference_force, self.mujoco_moment - self.reference_moment]
+        )
+        scale = max(float(np.max(np.abs(self.reference_force))), float(np.max(np.abs(self.reference_moment))))
+        return float(np.max(np.abs(diff))) / scale
+
+
+def mujoco_mechanism_wrench(sim: UnmannedSimulation) -> tuple[FloatArray, FloatArray]:
+    """The force and moment (about the mounting point) that the mechanism exerts on the rear
+    frame in MuJoCo's current motion (world, paper axes): Newton and Euler over the six
+    mechanism bodies from MuJoCo's accelerations (``mj_rnePostConstraint``), whatever enforces
+    the loop (MuJoCo's equality or the exact mode's callback: internal either way)."""
+    m, d = sim.model, sim.data
+    mujoco.mj_rnePostConstraint(m, d)
+    rear = m.body(names.REAR_FRAME).id
+    mech = sim.mechanism
+    mount = d.xpos[rear] + d.xmat[rear].reshape(3, 3) @ np.array(
+        [mech.mount_x, 0.0, mech.mount_height - sim.params.rR]
+    )
+    force, moment = np.zeros(3), np.zeros(3)
+    for body in range(m.nbody):
+        if not _is_mechanism(m, body, rear):
+            continue
+        # cvel and cacc are spatial, at the tree's centre of mass c (cacc with the world
+        # accelerating up by g): the classical acceleration of the body's centre of mass p is
+        # a = cacc_lin + α × (p − c) + ω × v_p, minus that g.
+        r = d.xipos[body] - d.subtree_com[m.body_rootid[body]]
+        omega, alpha = d.cvel[body][:3], d.cacc[body][:3]
+        velocity = d.cvel[body][3:] + np.cross(omega, r)
+        acc = d.cacc[body][3:] + np.cross(alpha, r) + np.cross(omega, velocity)  # a − g
+        R = d.ximat[body].reshape(3, 3)
+        inertia = R @ np.diag(m.body_inertia[body]) @ R.T
+        pull = m.body_mass[body] * acc
+        force -= pull
+        moment -= np.cross(d.xipos[body] - mount, pull) + inertia @ alpha + np.cross(omega, inertia @ omega)
+    return point_from_mujoco(*force), point_from_mujoco(*moment)
+
+
+def _is_mechanism(m: mujoco.MjModel, body: int, rear: int) -> bool:
+    """Whether ``body`` hangs from the rear frame through the mechanism (a branch's subtree)."""
+    while m.body_parentid[body] != rear:
+        body = int(m.body_parentid[body])
+        if body == 0:
+            return False
+    return m.body(body).name in ("branch1_lower", "branch2_lower")
+
+
+def compare_frame_wrench(
+    params: WhippleParameters,
+    m: MechanismParameters,
+    state: UprightState,
+    pose: Pose,
+    command: float,
+    mode: str = "exact",
+) -> FrameWrench:
+    """The load-position servo's efforts for ``command`` [m] at ``state`` with the platform at
+    rest (relative to the frame) at ``pose``: what they make the mechanism exert on the frame in
+    MuJoCo (native servo, ``mode``) and in the 18-coordinate reference given the same efforts."""
+    servo = load_shift_servo(params, m)
+    sim = UnmannedSimulation(params, m, mode=mode, servo=servo)
+    sim.set_upright(state)
+    sim.joints.set_positions(inverse_kinematics(m, pose).as_array())
+    sim.command(command)
+    sim.forward()  # the native servo writes the efforts for this state
+    efforts = sim.joints.efforts()
+    mj_force, mj_moment = mujoco_mechanism_wrench(sim)
+    reference = UnmannedReferenceSimulator(params, m)
+    q, qd = reference.state(reference.initial(state, pose))
+    qdd = reference.model.accelerations(q, qd, Torques(), efforts)
+    ref_force, ref_moment = reference.model.mechanism_wrench(q, qd, qdd)
+    rear = sim.model.body(names.REAR_FRAME).id
+    axis = point_from_mujoco(*sim.data.xmat[rear].reshape(3, 3)[:, 0])
+    return FrameWrench(efforts, mj_force, mj_moment, ref_force, ref_moment, axis)

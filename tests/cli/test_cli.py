@@ -836,8 +836,7 @@ def test_json_numbers_are_finite(capsys: pytest.CaptureFixture[str]) -> None:
 def test_equilibria_of_the_unmanned_bicycle_with_the_platform_held(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    from bikesim.mechanism import MechanismParameters, Pose
-    from bikesim.parameters import CRESCENDO
+    from bikesim.mechanism import UNMANNED_PRESETS, Pose
     from bikesim.reference.unmanned_turn import UnmannedTurnSolver
 
     argv = [
@@ -853,7 +852,8 @@ def test_equilibria_of_the_unmanned_bicycle_with_the_platform_held(
     ]
     assert main([*argv, "--json"]) == 0
     turns = json.loads(capsys.readouterr().out)
-    expected = UnmannedTurnSolver(CRESCENDO, MechanismParameters()).solve(
+    unmanned = UNMANNED_PRESETS["unmanned"]
+    expected = UnmannedTurnSolver(unmanned.bicycle, unmanned.mechanism).solve(
         Pose(0.04, 0.0, math.radians(10.0)), 5.5, lean=math.radians(5.0)
     )
     assert turns[1]["steer_deg"] == pytest.approx(math.degrees(expected.steer), rel=1e-12)

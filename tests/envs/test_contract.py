@@ -62,8 +62,9 @@ def test_rendering_without_a_backend_says_how_to_set_one(monkeypatch: pytest.Mon
         env.render()
 
 
-def test_short_random_action_run_keeps_the_contract() -> None:
-    result = random_action_stress("bikesim/UnmannedBicycle-v0", "exact", 2000)
+@pytest.mark.parametrize("env_id", ["bikesim/UnmannedBicycle-v1", "bikesim/UnmannedBicycle-v0"])
+def test_short_random_action_run_keeps_the_contract(env_id: str) -> None:
+    result = random_action_stress(env_id, "exact", 2000)
     assert (result.outside_space, result.diverged, result.mujoco_warnings) == (0, 0, 0)
     assert result.falls > 5
 

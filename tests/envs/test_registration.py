@@ -41,11 +41,13 @@ def test_ids_are_registered_whatever_the_import_order(imports: str) -> None:
     code = (
         f"{imports}\n"
         "env = gymnasium.make('bikesim/Bicycle-v0')\n"
-        "u = gymnasium.make('bikesim/UnmannedBicycle-v0')\n"
+        "u = gymnasium.make('bikesim/UnmannedBicycle-v1')\n"
+        "u0 = gymnasium.make('bikesim/UnmannedBicycle-v0')\n"
         "print(env.spec.id, env.spec.max_episode_steps, type(env.unwrapped).__name__,\n"
-        "      type(u.unwrapped).__name__)"
+        "      type(u.unwrapped).__name__, type(u0.unwrapped).__name__)"
     )
-    assert _run(code) == "bikesim/Bicycle-v0 500 BicycleEnv UnmannedBicycleEnv"  # 10 s of 20 ms
+    # 10 s of 20 ms
+    assert _run(code) == "bikesim/Bicycle-v0 500 BicycleEnv UnmannedBicycleEnv UnmannedBicycleEnvV0"
 
 
 def test_gymnasiums_module_form_needs_no_import() -> None:
@@ -63,4 +65,4 @@ def test_registration_is_idempotent_and_lists_every_env() -> None:
         "ours = sorted(k for k in gymnasium.registry if k.startswith('bikesim/'))\n"
         "print(ours == sorted(ENV_IDS), len(ENV_IDS))"
     )
-    assert _run(code) == "True 2"
+    assert _run(code) == "True 3"

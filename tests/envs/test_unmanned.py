@@ -1,4 +1,5 @@
-"""``bikesim/UnmannedBicycle-v0``: pedal, steer and tilt torques on the unmanned bicycle."""
+"""``bikesim/UnmannedBicycle-v0`` (kept unchanged): pedal, steer and tilt torques on the 4 kg
+mechanism.  ``-v1`` (the load-position action) is ``test_unmanned_v1.py``."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from gymnasium.utils.env_checker import check_env
 import bikesim  # noqa: F401  (registers the environments)
 from bikesim.control import BicyclePolicy, ZeroPolicy
 from bikesim.control.unmanned import StandstillTiltController
-from bikesim.envs.unmanned import UnmannedBicycleEnv
+from bikesim.envs.unmanned import UnmannedBicycleEnvV0 as UnmannedBicycleEnv
 from bikesim.mechanism import MechanismParameters, Pose, available_tilt_torque, workspace_travel
 from bikesim.reference.standstill import standstill_lean_model, standstill_tilt_model
 
@@ -31,6 +32,7 @@ def _run(env: gym.Env, policy, steps: int, seed: int = 0) -> tuple[int, bool, np
 
 def test_passes_gymnasium_checks() -> None:
     env = gym.make(ENV_ID)
+    assert isinstance(env.unwrapped, UnmannedBicycleEnv)
     check_env(env.unwrapped, skip_render_check=True)
     assert env.observation_space.shape == (13,)
 
@@ -204,7 +206,7 @@ def test_standstill_tilt_model_predicts_the_response_to_a_tilt_pulse() -> None:
     for k in range(6):
         obs, *_ = env.step(np.array([0.0, 0.0, 1.0 if k < 3 else 0.0], dtype=np.float32))
     lqr = StandstillTiltController(env)
-    A, b = lqr.model.system(env.tilt.kp, env.tilt.kd, env.tilt.kp_rotation, env.tilt.kd_rotation)
+    A, b = lqr.model.system(env.servo)
     held = np.zeros((7, 7))  # exact solution: exp([[A, b], [0, 0]] t) with the torque held
     held[:6, :6], held[:6, 6] = A, b
     x = scipy.linalg.expm(A * 0.03) @ scipy.linalg.expm(held * 0.03)[:6, 6]

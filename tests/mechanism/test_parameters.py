@@ -13,6 +13,8 @@ import pytest
 from bikesim.cli import main
 from bikesim.mechanism import MechanismParameters
 from bikesim.mechanism.parameters import (
+    MECHANISM_PRESETS,
+    PROTOTYPE,
     UNMANNED_PRESETS,
     UnmannedParameters,
     resolve_any_parameters,
@@ -24,9 +26,12 @@ CUSTOM = UnmannedParameters(BENCHMARK, MechanismParameters(m_load=6.0, stroke=0.
 
 
 def test_presets_resolve() -> None:
-    assert resolve_any_parameters("unmanned") == UnmannedParameters(CRESCENDO, MechanismParameters())
+    assert resolve_any_parameters("unmanned") == UnmannedParameters(CRESCENDO, PROTOTYPE)
+    assert resolve_any_parameters("unmanned-4kg") == UnmannedParameters(CRESCENDO, MechanismParameters())
     assert resolve_any_parameters("benchmark") == BENCHMARK
-    assert set(UNMANNED_PRESETS) == {"unmanned"}
+    assert set(UNMANNED_PRESETS) == {"unmanned", "unmanned-4kg"}
+    assert MECHANISM_PRESETS == {"prototype": PROTOTYPE, "light-4kg": MechanismParameters()}
+    assert PROTOTYPE.m_load == 15.0 and MechanismParameters().m_load == 4.0
 
 
 @pytest.mark.parametrize("suffix", [".toml", ".json"])
@@ -104,7 +109,7 @@ def test_rollout_of_the_unmanned_bicycle(tmp_path: Path, capsys: pytest.CaptureF
     assert main(argv) == 0
     capsys.readouterr()
     sidecar = json.loads(out.with_suffix(".json").read_text(encoding="utf-8"))
-    assert sidecar["env_id"] == "bikesim/UnmannedBicycle-v0"
+    assert sidecar["env_id"] == "bikesim/UnmannedBicycle-v1"
     assert sidecar["params"] == BENCHMARK.to_dict()
     assert sidecar["mechanism"] == dataclasses.asdict(CUSTOM.mechanism)
     assert len(sidecar["observation_units"]) == 13

@@ -1,6 +1,7 @@
 """The batched MJX environment equals the gymnasium one (float64, CPU).
 
-For both bicycles, each task and contact mode (in the default suite the plain bicycle's
+For both bicycles (the unmanned one as ``UnmannedBicycle-v1``, load position, and ``-v0``, tilt
+torque), each task and contact mode (in the default suite the plain bicycle's
 exact mode; the rest, the fast mode's 80 physics steps per control step among them, in the
 slow suite), 8 seeded episodes of 200 control steps with the same seeded actions: the
 observations, rewards and terminations of ``BatchedBicycleEnv`` (jit and vmap over the 8)
@@ -43,6 +44,8 @@ CASES = [
             ("unmanned", "exact", "path"),
             ("unmanned", "fast", "balance"),
             ("unmanned", "fast", "heading"),
+            ("unmanned-v0", "exact", "balance"),
+            ("unmanned-v0", "fast", "balance"),
         )
     ),
 ]
@@ -50,7 +53,7 @@ CASES = [
 
 @pytest.mark.parametrize(("bicycle", "mode", "task"), CASES)
 def test_batched_env_equals_gymnasium(bicycle: str, mode: str, task: str) -> None:
-    solver = UNMANNED_FAST_SOLVER_TOLERANCE if (bicycle, mode) == ("unmanned", "fast") else None
+    solver = UNMANNED_FAST_SOLVER_TOLERANCE if bicycle.startswith("unmanned") and mode == "fast" else None
     agreement = compare_envs(bicycle, mode, task, seeds=8, steps=200, solver_tolerance=solver)
     assert agreement.max_obs_error <= TOLERANCE
     assert agreement.max_reward_error <= TOLERANCE
@@ -93,3 +96,15 @@ def test_dtype_must_match_jax() -> None:
         BatchedBicycleEnv(dtype="float32")
     with pytest.raises(ValueError, match="render_mode: the batched environment does not render"):
         BatchedBicycleEnv(render_mode="rgb_array")
+
+
+def test_what_the_batched_env_does_not_do_is_refused() -> None:
+    """Pushes, the cargo and raw efforts are not in the batched step: refused, not ignored."""
+    from bikesim.mjx.env import BatchedUnmannedBicycleEnv
+
+    with pytest.raises(ValueError, match="pushes: the batched environment does not apply"):
+        BatchedBicycleEnv(pushes={"impulse": 1.0, "interval": 1.0})
+    with pytest.raises(ValueError, match="cargo: the batched environment does not place"):
+        BatchedUnmannedBicycleEnv(cargo={"mass": 5.0})
+    with pytest.raises(ValueError, match="mechanism_action: the batched environment needs a servo"):
+        BatchedUnmannedBicycleEnv(mechanism_action="efforts")

@@ -78,16 +78,17 @@ def test_loop_closure_in_motion() -> None:
 
 
 def test_committed_unmanned_assets_are_current_and_exact(tmp_path) -> None:
+    from bikesim.mechanism.parameters import PROTOTYPE
     from bikesim.model import ModelOptions, add_scene
     from bikesim.model.names import ASSETS_DIR
     from bikesim.model.unmanned import write_unmanned_assets
 
-    for fresh in write_unmanned_assets(CRESCENDO, MECH, tmp_path):
+    for fresh in write_unmanned_assets(CRESCENDO, PROTOTYPE, tmp_path):
         assert (ASSETS_DIR / fresh.name).read_text() == fresh.read_text(), (
             f"{fresh.name}: run scripts/build_model.py"
         )
     from_file = mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "unmanned_scene.xml"))
-    spec = build_unmanned_spec(CRESCENDO, MECH)
+    spec = build_unmanned_spec(CRESCENDO, PROTOTYPE)
     add_scene(spec, CRESCENDO, ModelOptions())
     built = spec.compile()
     for field in (

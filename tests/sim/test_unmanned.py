@@ -16,14 +16,10 @@ from bikesim.mechanism import (
     inverse_kinematics,
     wrench_from_efforts,
 )
+from bikesim.mechanism.servo import PlatformServo, rotation_servo
 from bikesim.parameters import CRESCENDO
 from bikesim.sim import Simulation, UprightState
-from bikesim.sim.unmanned import (
-    MechanismJoints,
-    PlatformPoseController,
-    TiltTorqueController,
-    UnmannedSimulation,
-)
+from bikesim.sim.unmanned import MechanismJoints, PlatformPoseController, UnmannedSimulation
 
 MECH = MechanismParameters()
 
@@ -86,9 +82,9 @@ def test_tilt_torque_turns_the_platform_and_reacts_on_the_frame() -> None:
     its reaction, the only push on the frame, leans the bicycle the other way."""
     sim = UnmannedSimulation(CRESCENDO, MECH, mode="exact")
     sim.set_upright(UprightState(speed=0.0))
-    joints, tilt = MechanismJoints(sim), TiltTorqueController(MECH)
+    joints, tilt = MechanismJoints(sim), rotation_servo(MECH, 9.81, kp_rotation=0.0, kd_rotation=0.0)
     for _ in range(round(0.1 / sim.timestep)):
-        joints.apply(tilt.efforts(0.5, joints.positions(), joints.rates()))
+        joints.apply(tilt.efforts(MECH, 0.5, joints.positions(), joints.rates()))
         sim.step()
     pose, _ = forward_kinematics(MECH, MechanismJointValues(*joints.positions()))
     assert pose.B > 0.01
@@ -97,12 +93,22 @@ def test_tilt_torque_turns_the_platform_and_reacts_on_the_frame() -> None:
 
 
 def test_tilt_efforts_realize_the_commanded_wrench() -> None:
-    tilt = TiltTorqueController(MECH, kp=0.0, kd=0.0)
+    weight = (MECH.m_platform + MECH.m_load) * 9.81
+    tilt = PlatformServo(
+        "rotation", (0.0,) * 3, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3, (0.0, 0.0, 1.0), weight, 1e5
+    )
     pose = Pose(0.02, 0.0, 0.1)
     positions = inverse_kinematics(MECH, pose).as_array()
-    efforts = tilt.efforts(1.5, positions, np.zeros(4))
-    weight = (MECH.m_platform + MECH.m_load) * tilt.g
+    efforts = tilt.efforts(MECH, 1.5, positions, np.zeros(4))
     np.testing.assert_allclose(wrench_from_efforts(MECH, pose, efforts), [0.0, weight, 1.5], atol=1e-9)
     # Beyond the limits the efforts are scaled down together, never past a limit.
-    big = tilt.efforts(1e4, positions, np.zeros(4))
+    big = tilt.efforts(MECH, 1e4, positions, np.zeros(4))
     assert np.max(np.abs(big) / effort_limits(MECH)) == pytest.approx(1.0)
+    # The command is clipped to the servo's range first.
+    clipped = PlatformServo(
+        "rotation", (0.0,) * 3, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3, (0.0, 0.0, 1.0), weight, 1.0
+    )
+    np.testing.assert_array_equal(
+        clipped.efforts(MECH, 50.0, positions, np.zeros(4)),
+        clipped.efforts(MECH, 1.0, positions, np.zeros(4)),
+    )

@@ -47,3 +47,21 @@ def test_unmanned_bicycle_lean_and_steer_match_the_reference(
     assert c.lean_error < RIDE_ANGLE[mode]
     assert c.steer_error < RIDE_ANGLE[mode]
     assert c.loop_residual < LOOP_IN_MOTION
+
+
+@pytest.mark.parametrize("case", range(3))
+def test_the_mechanisms_wrench_on_the_frame_is_the_references(case: int) -> None:
+    """The load-position servo's efforts at rest and riding: the force and moment the
+    mechanism exerts on the frame in MuJoCo's exact mode (Newton–Euler over its bodies) equal the
+    18-coordinate reference's for the same efforts to 1e-10 of the largest component (1e-13
+    measured); the command saturates the motors, so the efforts are far from holding."""
+    from bikesim.mechanism.parameters import PROTOTYPE
+    from bikesim.validation.unmanned import FRAME_WRENCH_CASES, compare_frame_wrench
+
+    _, state, pose, command = FRAME_WRENCH_CASES[case]
+    wrench = compare_frame_wrench(CRESCENDO, PROTOTYPE, state, pose, command, mode="exact")
+    assert wrench.error <= 1e-10
+    simulated, predicted = wrench.lean_moment
+    assert abs(predicted) > 10.0  # a real moment: tens of N m about the crossbar
+    assert simulated == pytest.approx(predicted, rel=1e-10)
+    assert np.max(np.abs(wrench.efforts[:2])) == pytest.approx(PROTOTYPE.torque_limit)

@@ -188,7 +188,7 @@ def native_callback() -> Any:
 def install_native_callback() -> None:
     """Install the callback as ``mjcb_control`` (idempotent).
 
-    The callback acts only on models carrying its ``bikesim_knife_edge`` or ``bikesim_tilt``
+    The callback acts only on models carrying its ``bikesim_knife_edge`` or ``bikesim_servo``
     numeric, so other models in the process are unaffected.  Refuses to replace a control
     callback installed by someone else.
     """

@@ -1,23 +1,27 @@
 /* bikesim's native control callback: the exact contact mode's constraints and the unmanned
- * bicycle's tilt-torque realization, inside MuJoCo's pipeline.
+ * bicycle's mechanism servo, inside MuJoCo's pipeline.
  *
  * Installed as mjcb_control by bikesim (bikesim/sim/native/build.py).  It acts only on models
  * that carry its custom numerics; every other model in the process is left untouched.
  *
- * 1. "bikesim_tilt" (the unmanned bicycle with its tilt torque; both contact modes): the
- *    commanded tilt torque, the control of a force-free actuator, is realized through the
- *    four mechanism actuators as bikesim.sim.unmanned.TiltTorqueController does in Python --
+ * 1. "bikesim_servo" (the unmanned bicycle with its mechanism command; both contact modes):
+ *    the command, the control of a force-free actuator, is realized through the four
+ *    mechanism actuators as bikesim.mechanism.servo.PlatformServo.efforts does in Python --
  *    platform pose from the closed-form forward kinematics, its rates through the Jacobian's
- *    least-squares inverse, a task-space PD on (u, w) plus the load's weight, the commanded
- *    moment less a centring spring and damper on B, minimum-norm limit-weighted efforts,
- *    scaled down together beyond a limit -- and written to their controls.  Like the Python
+ *    least-squares inverse, the servo law per pose coordinate (stiffness towards the held
+ *    pose plus the command's target, damping, the command's force, the load's weight),
+ *    minimum-norm limit-weighted efforts, scaled down together beyond a limit -- and written
+ *    to their controls.  Like the Python
  *    realization the efforts are computed from the state at the start of each physics step
  *    and held over it: with RK4 the callback runs at each of the four stages, and the
  *    intermediate ones (recognized by their times, bookkept in d->userdata) keep the
  *    controls.  The numeric's data:
  *
  *        [cmd_actuator, actuator[4], qposadr[4], dofadr[4], psi_offset, b, a, L, h0,
- *         limit[4], kp, kd, hold_u, hold_w, kp_rotation, kd_rotation, weight]
+ *         limit[4], stiffness[3], damping[3], hold[3], command_target[3], command_force[3],
+ *         weight]
+ *
+ *    at the offsets SV_* below (bikesim.sim.unmanned.SERVO_LAYOUT, checked equal by test).
  *
  * 2. "bikesim_knife_edge" (the exact contact mode): the knife-edge rolling constraints of the
  *    wheels, the loop closures (connects) and joint limits, solved together for the
@@ -66,16 +70,37 @@
 enum {
   UD_STATUS = 0,       /* 0, or the first failure (STATUS_*) */
   UD_STATUS_TIME = 1,  /* simulation time of that failure [s] */
-  UD_TILT_TIME = 2,    /* the time of the step start at which the efforts were computed [s] */
-  UD_TILT_STAGE4 = 3,  /* 1 once RK4's last stage of that step has been seen */
+  UD_SERVO_TIME = 2,    /* the time of the step start at which the efforts were computed [s] */
+  UD_SERVO_STAGE4 = 3,  /* 1 once RK4's last stage of that step has been seen */
   UD_ENGAGED = 4,      /* per wheel (2 slots): 1 while its rolling constraints act */
   UD_SLIP = 6,         /* per wheel (2 slots): horizontal speed of its material contact point */
-  UD_PLATFORM = 8,     /* tilt: platform pose (u, w, B) and its rates at the step start (6 slots) */
+  UD_PLATFORM = 8,     /* servo: platform pose (u, w, B) and its rates at the step start (6 slots) */
   BIKESIM_USERDATA = 16
 };
 /* A constraint row whose pivot is below this fraction of the largest carries no constraint
  * (bikesim.sim.rolling.EMPTY_ROW). */
 #define EMPTY_ROW 1e-4
+
+/* Offsets in the "bikesim_servo" numeric (bikesim.sim.unmanned.SERVO_LAYOUT). */
+enum {
+  SV_COMMAND_ACTUATOR = 0,
+  SV_ACTUATORS = 1,
+  SV_QPOSADR = 5,
+  SV_DOFADR = 9,
+  SV_PSI0 = 13,
+  SV_B = 14,
+  SV_A = 15,
+  SV_L = 16,
+  SV_H0 = 17,
+  SV_LIMITS = 18,
+  SV_STIFFNESS = 22,
+  SV_DAMPING = 25,
+  SV_HOLD = 28,
+  SV_COMMAND_TARGET = 31,
+  SV_COMMAND_FORCE = 34,
+  SV_WEIGHT = 37,
+  SV_SIZE = 38
+};
 
 enum { STATUS_SINGULAR_CONSTRAINTS = 1, STATUS_SINGULAR_MECHANISM = 2, STATUS_TOO_LARGE = 3 };
 
@@ -93,24 +118,24 @@ static void cross3(mjtNum res[3], const mjtNum a[3], const mjtNum b[3]) {
 }
 
 /* ---------------------------------------------------------------------------------------- */
-/* The tilt-torque realization.                                                             */
+/* The mechanism servo.                                                                     */
 
 /* Whether the efforts are to be computed now: always but for RK4's intermediate stages. */
 static int step_start(const mjModel* m, mjData* d) {
   if (m->opt.integrator != mjINT_RK4) return 1;
   mjtNum t = d->time, h = m->opt.timestep, tol = 1e-9 * h;
   mjtNum* ud = d->userdata;
-  if (fabs(t - ud[UD_TILT_TIME]) <= tol) { /* the step start again (a forward of that state) */
-    ud[UD_TILT_STAGE4] = 0;
+  if (fabs(t - ud[UD_SERVO_TIME]) <= tol) { /* the step start again (a forward of that state) */
+    ud[UD_SERVO_STAGE4] = 0;
     return 1;
   }
-  if (t > ud[UD_TILT_TIME] + tol && t < ud[UD_TILT_TIME] + h - tol) return 0; /* stages 2, 3 */
-  if (fabs(t - (ud[UD_TILT_TIME] + h)) <= tol && ud[UD_TILT_STAGE4] == 0) { /* stage 4 */
-    ud[UD_TILT_STAGE4] = 1;
+  if (t > ud[UD_SERVO_TIME] + tol && t < ud[UD_SERVO_TIME] + h - tol) return 0; /* stages 2, 3 */
+  if (fabs(t - (ud[UD_SERVO_TIME] + h)) <= tol && ud[UD_SERVO_STAGE4] == 0) { /* stage 4 */
+    ud[UD_SERVO_STAGE4] = 1;
     return 0;
   }
-  ud[UD_TILT_TIME] = t; /* the next step's start, or a state set elsewhere */
-  ud[UD_TILT_STAGE4] = 0;
+  ud[UD_SERVO_TIME] = t; /* the next step's start, or a state set elsewhere */
+  ud[UD_SERVO_STAGE4] = 0;
   return 1;
 }
 
@@ -121,14 +146,15 @@ static int solve3(mjtNum S[9], mjtNum x[3], const mjtNum r[3]) {
   return 1;
 }
 
-static void tilt_torque(const mjModel* m, mjData* d, const mjtNum* prm) {
+static void mechanism_servo(const mjModel* m, mjData* d, const mjtNum* prm) {
   if (!step_start(m, d)) return;
-  const int cmd = (int)prm[0];
-  const mjtNum *act = prm + 1, *qadr = prm + 5, *dadr = prm + 9;
-  mjtNum psi0 = prm[13], b = prm[14], a = prm[15], L = prm[16], h0 = prm[17];
-  const mjtNum* lim = prm + 18;
-  mjtNum kp = prm[22], kd = prm[23], hold_u = prm[24], hold_w = prm[25];
-  mjtNum kp_rot = prm[26], kd_rot = prm[27], weight = prm[28];
+  const int cmd = (int)prm[SV_COMMAND_ACTUATOR];
+  const mjtNum *act = prm + SV_ACTUATORS, *qadr = prm + SV_QPOSADR, *dadr = prm + SV_DOFADR;
+  mjtNum psi0 = prm[SV_PSI0], b = prm[SV_B], a = prm[SV_A], L = prm[SV_L], h0 = prm[SV_H0];
+  const mjtNum* lim = prm + SV_LIMITS;
+  const mjtNum *stiff = prm + SV_STIFFNESS, *damp = prm + SV_DAMPING, *hold = prm + SV_HOLD;
+  const mjtNum *target = prm + SV_COMMAND_TARGET, *force = prm + SV_COMMAND_FORCE;
+  mjtNum weight = prm[SV_WEIGHT];
   mjtNum q[4], qd[4];
   for (int j = 0; j < 4; j++) {
     q[j] = d->qpos[(int)qadr[j]] + (j < 2 ? psi0 : 0.0);
@@ -180,16 +206,17 @@ static void tilt_torque(const mjModel* m, mjData* d, const mjtNum* prm) {
   }
   mjtNum* pose = d->userdata + UD_PLATFORM;
   pose[0] = u, pose[1] = w, pose[2] = B, pose[3] = pdot[0], pose[4] = pdot[1], pose[5] = pdot[2];
-  mjtNum command = d->ctrl[cmd]; /* clipped to the tilt actuator's range, as MuJoCo clips */
+  mjtNum command = d->ctrl[cmd]; /* clipped to the command actuator's range, as MuJoCo clips */
   if (m->actuator_ctrllimited[cmd]) {
     const mjtNum* range = m->actuator_ctrlrange + 2 * cmd;
     command = command < range[0] ? range[0] : command > range[1] ? range[1] : command;
   }
-  mjtNum wrench[3] = {
-      kp * (hold_u - u) - kd * pdot[0],
-      kp * (hold_w - w) - kd * pdot[1] + weight,
-      command - kp_rot * B - kd_rot * pdot[2],
-  };
+  /* The servo law, bracketed as bikesim.mechanism.servo.PlatformServo.wrench. */
+  mjtNum feed[3] = {0.0, weight, 0.0}, wrench[3];
+  for (int i = 0; i < 3; i++)
+    wrench[i] = ((force[i] * command + stiff[i] * ((hold[i] + target[i] * command) - pose[i])) -
+                 damp[i] * pose[3 + i]) +
+                feed[i];
   mjtNum y[3];
   if (!solve3(S, y, wrench)) {
     fail(m, d, STATUS_SINGULAR_MECHANISM);
@@ -444,9 +471,9 @@ static void constraints(const mjModel* m, mjData* d, const mjtNum* prm) {
 }
 
 void bikesim_control(const mjModel* m, mjData* d) {
-  int tilt = mj_name2id(m, mjOBJ_NUMERIC, "bikesim_tilt");
+  int servo = mj_name2id(m, mjOBJ_NUMERIC, "bikesim_servo");
   int knife = mj_name2id(m, mjOBJ_NUMERIC, "bikesim_knife_edge");
-  if (tilt >= 0 && m->nuserdata >= BIKESIM_USERDATA)
-    tilt_torque(m, d, m->numeric_data + m->numeric_adr[tilt]);
+  if (servo >= 0 && m->nuserdata >= BIKESIM_USERDATA)
+    mechanism_servo(m, d, m->numeric_data + m->numeric_adr[servo]);
   if (knife >= 0) constraints(m, d, m->numeric_data + m->numeric_adr[knife]);
 }

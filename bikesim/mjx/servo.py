@@ -1,14 +1,14 @@
-"""The unmanned bicycle's tilt-torque realization in JAX, for MJX.
+"""The unmanned bicycle's mechanism servo in JAX, for MJX.
 
-The native callback's ``tilt_torque`` (``bikesim/sim/native/callback.c``; in Python
-:class:`bikesim.sim.unmanned.TiltTorqueController` with :mod:`bikesim.mechanism.kinematics`)
-on JAX arrays, reading the same 29 numbers (the model's ``bikesim_tilt`` numeric): the
-platform pose (u, w, B) from the closed-form forward kinematics of the 2-RHR mechanism, its
-rates from the least-squares inverse of the velocity Jacobian, a task-space PD holding
-(u, w) plus the load's weight, the commanded moment less the centring spring and damper on
-B, and the minimum-norm limit-weighted efforts, scaled down together beyond a limit —
-written to the four mechanism actuators' controls.  As in C, the efforts are computed from
-the state at the start of each physics step and held over it.
+The native callback's ``mechanism_servo`` (``bikesim/sim/native/callback.c``; in Python
+:meth:`bikesim.mechanism.servo.PlatformServo.efforts` with :mod:`bikesim.mechanism.kinematics`)
+on JAX arrays, reading the same numbers (the model's ``bikesim_servo`` numeric, by the field
+names of :data:`bikesim.sim.unmanned.SERVO_LAYOUT`): the platform pose (u, w, B) from the
+closed-form forward kinematics of the 2-RHR mechanism, its rates from the least-squares
+inverse of the velocity Jacobian, the servo law per pose coordinate, and the minimum-norm
+limit-weighted efforts, scaled down together beyond a limit — written to the four mechanism
+actuators' controls.  As in C, the efforts are computed from the state at the start of each
+physics step and held over it.
 """
 
 from __future__ import annotations
@@ -19,21 +19,29 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
-from bikesim.sim.simulation import TILT_NUMERIC
+from bikesim.sim.simulation import SERVO_NUMERIC
+from bikesim.sim.unmanned import servo_field
 
 
-class TiltRealization:
-    """The realization for a compiled unmanned model ``mj`` built with ``tilt=``."""
+class ServoRealization:
+    """The realization for a compiled unmanned model ``mj`` built with ``servo=``."""
 
     def __init__(self, mj: mujoco.MjModel) -> None:
-        prm = [float(x) for x in mj.numeric(TILT_NUMERIC).data]
-        self.command = int(prm[0])
-        self.actuators = np.array(prm[1:5], dtype=int)
-        self.qpos = np.array(prm[5:9], dtype=int)
-        self.dofs = np.array(prm[9:13], dtype=int)
-        self.psi0, self.b, self.a, self.L, self.h0 = prm[13:18]
-        self.limits = np.array(prm[18:22])
-        self.kp, self.kd, self.hold_u, self.hold_w, self.kp_rot, self.kd_rot, self.weight = prm[22:29]
+        prm = [float(x) for x in mj.numeric(SERVO_NUMERIC).data]
+
+        def field(name: str) -> list[float]:
+            return servo_field(prm, name)
+
+        self.command = int(field("command_actuator")[0])
+        self.actuators = np.array(field("actuators"), dtype=int)
+        self.qpos = np.array(field("qposadr"), dtype=int)
+        self.dofs = np.array(field("dofadr"), dtype=int)
+        self.psi0, self.b, self.a, self.L, self.h0 = (field(n)[0] for n in ("psi0", "b", "a", "L", "h0"))
+        self.limits = np.array(field("limits"))
+        self.stiffness, self.damping, self.hold, self.target, self.force = (
+            np.array(field(n)) for n in ("stiffness", "damping", "hold", "command_target", "command_force")
+        )
+        self.weight = field("weight")[0]
         self.command_range = (
             tuple(float(x) for x in mj.actuator_ctrlrange[self.command])
             if mj.actuator_ctrllimited[self.command]
@@ -69,18 +77,16 @@ class TiltRealization:
         return jnp.stack([u, w, B]), rates, J
 
     def apply(self, d: mjx.Data) -> tuple[mjx.Data, jax.Array]:
-        """``d`` with the mechanism actuators' controls for its commanded tilt torque, and
-        whether the pose was regular (finite efforts)."""
+        """``d`` with the mechanism actuators' controls for its command, and whether the
+        pose was regular (finite efforts)."""
         pose, rates, J = self.platform(d)
-        u, w, B = pose[0], pose[1], pose[2]
         command = jnp.clip(d.ctrl[self.command], *self.command_range)
-        wrench = jnp.stack(
-            [
-                self.kp * (self.hold_u - u) - self.kd * rates[0],
-                self.kp * (self.hold_w - w) - self.kd * rates[1] + self.weight,
-                command - self.kp_rot * B - self.kd_rot * rates[2],
-            ]
-        )
+        feed = jnp.array([0.0, self.weight, 0.0])
+        # Bracketed as PlatformServo.wrench (and the C callback).
+        wrench = (
+            (self.force * command + self.stiffness * ((self.hold + self.target * command) - pose))
+            - self.damping * rates
+        ) + feed
         W2 = jnp.asarray(self.limits**2)
         S = J.T @ (W2[:, None] * J)
         efforts = W2 * (J @ jnp.linalg.solve(S, wrench))
