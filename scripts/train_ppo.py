@@ -36,6 +36,7 @@ rewards with ``VecNormalize``.  One environment, one torch thread.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -63,12 +64,20 @@ class Preset:
     name: str
     timesteps: int
     title: str
+    log_std_init: float = 0.0
+    """The policy's initial log standard deviation in the normalized action space (SB3's 0: a
+    standard deviation of 1, the whole action range)."""
 
 
 #: The unmanned bicycle's tilt-study task on v0 (see the module docstring).
 TILT_TASK: dict[str, Any] = {"task": "balance", "target_speed": 1.5, "initial_lean_range": 0.2}
 #: Environment steps of each scenario's training runs (each run ≤ 60 CPU-minutes here).
-SCENARIO_TIMESTEPS = {"standstill": 600_000, "low-speed": 600_000, "hands-free-heading": 600_000}
+SCENARIO_TIMESTEPS = {"standstill": 1_000_000, "low-speed": 1_000_000, "hands-free-heading": 600_000}
+#: The initial exploration noise of each scenario (log standard deviation, normalized actions):
+#: at rest and at 0.25 m/s a noise of the whole pedal range ends every episode within a few
+#: steps (the speed leaves its ±0.1 m/s band), so PPO starts with a standard deviation of
+#: e^−2 ≈ 0.14 of the ranges there (the same for the ablations); hands-free keeps SB3's 1.
+SCENARIO_LOG_STD = {"standstill": -2.0, "low-speed": -2.0, "hands-free-heading": 0.0}
 
 
 def scenario_preset(name: str, ablation: bool) -> Preset:
@@ -85,6 +94,7 @@ def scenario_preset(name: str, ablation: bool) -> Preset:
         f"ppo_{slug}_ablation" if ablation else f"ppo_{slug}",
         SCENARIO_TIMESTEPS[name],
         f"PPO, unmanned bicycle, {name}: {what}",
+        SCENARIO_LOG_STD[name],
     )
 
 
@@ -173,8 +183,7 @@ def seeded(preset: Preset, seed: int) -> Preset:
     """A scenario preset's run of one seed (``NAME_seedK``); other presets keep their name."""
     if preset.env_id != SCENARIO_ENV_ID:
         return preset
-    return Preset(preset.env_id, preset.env_kwargs, preset.out, f"{preset.name}_seed{seed}", preset.timesteps,
-                  f"{preset.title}, seed {seed}")  # fmt: skip
+    return dataclasses.replace(preset, name=f"{preset.name}_seed{seed}", title=f"{preset.title}, seed {seed}")
 
 
 def train(preset: Preset, timesteps: int, seed: int) -> Path:
@@ -201,7 +210,7 @@ def train(preset: Preset, timesteps: int, seed: int) -> Path:
         gamma=0.99,
         gae_lambda=0.95,
         ent_coef=0.0,
-        policy_kwargs={"net_arch": [64, 64]},
+        policy_kwargs={"net_arch": [64, 64], "log_std_init": preset.log_std_init},
         verbose=0,
     )
     start, cpu = time.perf_counter(), time.process_time()
@@ -210,9 +219,12 @@ def train(preset: Preset, timesteps: int, seed: int) -> Path:
     env = gym.make(preset.env_id, **preset.env_kwargs)
     box = env.action_space
     assert isinstance(box, gym.spaces.Box)
+    hyperparameters = (
+        "PPO MlpPolicy [64, 64], n_steps 2048, batch 256, lr 3e-4, gamma 0.99, gae_lambda 0.95, "
+        f"ent_coef 0, log_std_init {preset.log_std_init:g}"
+    )
     training = {"timesteps": timesteps, "wall_seconds": wall, "cpu_seconds": cpu, "seed": seed,
-                "torch_threads": 1, "hyperparameters": "PPO MlpPolicy [64, 64], n_steps 2048, batch 256, "
-                "lr 3e-4, gamma 0.99, gae_lambda 0.95, ent_coef 0"}  # fmt: skip
+                "torch_threads": 1, "hyperparameters": hyperparameters}  # fmt: skip
     meta = policy_metadata(preset.env_id, preset.env_kwargs, venv, box.low, box.high, "PPO", training)
     path = save_policy(preset.out / f"{preset.name}.zip", model, meta)
     venv.save(str(preset.out / f"{preset.name}.vecnormalize.pkl"))

@@ -16,7 +16,14 @@ from numpy.typing import NDArray
 from bikesim.envs.defaults import BICYCLE, EnvDefaults
 from bikesim.envs.disturbances import LateralPushes, PushSchedule
 from bikesim.envs.observations import OBSERVATION, bicycle_observation
-from bikesim.envs.options import initial_state_option, offscreen_renderer, render_size, speed_option
+from bikesim.envs.options import (
+    check_episode_options,
+    check_render_options,
+    initial_state_option,
+    offscreen_renderer,
+    render_size,
+    speed_option,
+)
 from bikesim.envs.tasks import TASKS, Observation, RewardWeights, fell, make_task
 from bikesim.model import ModelOptions, names
 from bikesim.model.bicycle import FRAME_CONTYPE
@@ -30,6 +37,8 @@ from bikesim.states import UprightState
 FloatArray = NDArray[np.float64]
 #: ``info`` key of each reward term.
 _REWARD_KEYS = {k: f"reward_{k}" for k in ("alive", "lean", "speed", "heading", "progress", "effort")}
+#: ``info``'s physical entries (NaN after a diverged step).
+_INFO_KEYS = ("lean", "steer", "speed", "heading_error", "slip", "energy")
 #: Scale of each initial-state noise (speed [m/s], lean, steer [rad], lean rate, steer rate
 #: [rad/s]): a reset draws uniformly in ± reset_noise_scale × these.
 RESET_NOISE = (0.1, 0.02, 0.02, 0.1, 0.1)
@@ -107,7 +116,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     ## Episode End
 
     * Termination: |lean| > ``fall_lean``, any frame, fork or rider geom touching the
-      ground, or a diverged simulation (``info["diverged"] = True``; the observation then
+      ground, the speed more than ``speed_tolerance`` from the target (when given), or a
+      diverged simulation (``info["diverged"] = True``; the observation then
       is the last finite one).
     * Truncation: ``max_episode_steps`` (10 s at the default control period: 500 steps of
       20 ms, through gymnasium's ``TimeLimit``).
@@ -131,6 +141,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | ``reset_noise_scale`` | 1.0       | scale of the initial-state noise, 0 to 10               |
     | ``reward_weights``  | defaults    | dict or RewardWeights                                   |
     | ``fall_lean``       | π/4         | termination lean [rad]                                  |
+    | ``speed_tolerance`` | None        | [m/s]: terminate this far from the target speed         |
     | ``task_options``    | None        | the task's options (:data:`~bikesim.envs.tasks.TASK_OPTIONS`) |
     | ``pushes``          | None        | lateral pushes: ``{"impulse": N s, "interval": s}``     |
     | ``render_mode``     | None        | "rgb_array" or "human"                                  |
@@ -139,7 +150,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
 
     ## Version History
 
-    * v0: pedal, steer torques; 3 tasks.  After 0.1.0: exact, 5 ms, 20 ms (was fast, 0.25 ms × 40).
+    * v0: pedal, steer torques; 3 tasks.  After 0.1.0: exact, 5 ms, 20 ms (was fast, 0.25 ms × 40);
+      ``pushes``, ``task_options`` and ``speed_tolerance`` added (their defaults change nothing).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
@@ -162,6 +174,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         reset_noise_scale: float = 1.0,
         reward_weights: RewardWeights | dict[str, float] | None = None,
         fall_lean: float = math.pi / 4,
+        speed_tolerance: float | None = None,
         task_options: dict[str, Any] | None = None,
         pushes: LateralPushes | dict[str, float] | None = None,
         render_mode: str | None = None,
@@ -183,19 +196,12 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         """The lateral pushes (:mod:`bikesim.envs.disturbances`), or None."""
         if not (isinstance(frame_skip, int) and frame_skip >= 1):
             raise ValueError(f"frame_skip: must be an integer >= 1, got {frame_skip!r}")
-        speed_option("target_speed", target_speed)
-        for key, value, top in (
-            ("reset_noise_scale", reset_noise_scale, 10.0),
-            ("fall_lean", fall_lean, math.pi / 2),
-        ):
-            if not (isinstance(value, int | float) and math.isfinite(value) and 0 <= value <= top):
-                raise ValueError(f"{key}: must be a number in [0, {top:g}], got {value!r}")
-        if not 0 < fall_lean < math.pi / 2:
-            raise ValueError(f"fall_lean: must be in (0, pi/2), got {fall_lean!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode: must be one of {self.metadata['render_modes']}, got {render_mode!r}"
-            )
+        check_episode_options(target_speed, reset_noise_scale, fall_lean)
+        self.speed_tolerance = (
+            math.inf if speed_tolerance is None else speed_option("speed_tolerance", speed_tolerance)
+        )
+        """Terminate when the speed is more than this from the target [m/s] (inf: never)."""
+        check_render_options(render_mode, self.metadata["render_modes"], camera_name)
         self.params = resolve_parameters(params)
         self.sim = self._make_simulation(mode, options)
         m = self.sim.model
@@ -224,9 +230,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         #: The action bounds (the effort term's scale), as floats.
         self._action_scale = [float(h) for h in self._action_high]
         self.action_space = self._action_box
-        obs_low = np.array([o[2] for o in self.observation_spec])
-        obs_high = np.array([o[3] for o in self.observation_spec])
-        self.observation_space = spaces.Box(low=obs_low, high=obs_high, dtype=np.float64)
+        bounds = np.array([o[2:] for o in self.observation_spec], dtype=float)
+        self.observation_space = spaces.Box(low=bounds[:, 0], high=bounds[:, 1], dtype=np.float64)
         # Frame, fork, handlebar, rider (and mechanism): only they collide with the floor.
         self._body_geoms = (m.geom_contype & FRAME_CONTYPE) != 0
         self._last_obs = np.zeros(len(self.observation_spec))
@@ -235,8 +240,6 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self._renderer: Any = None
         self._render_size = render_size(width, height)
         self._camera = camera_name
-        if camera_name not in (names.TRACKING_CAMERA, names.SIDE_CAMERA):
-            raise ValueError(f"camera_name: must be {names.TRACKING_CAMERA!r} or {names.SIDE_CAMERA!r}")
 
     # -- gymnasium API -----------------------------------------------------------------
 
@@ -268,16 +271,10 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         if not all(map(math.isfinite, a.tolist())):
             raise ValueError(f"action: must be finite, got {a.tolist()}")
         a = np.minimum(np.maximum(a, self._action_low), self._action_high)  # np.clip, less overhead
-        diverged = False
         try:
             self._actuate(a)
         except SimulationDiverged:
-            diverged = True
-        if diverged:
-            info = {"diverged": True, "time": self.sim.time}
-            info.update(
-                dict.fromkeys(("lean", "steer", "speed", "heading_error", "slip", "energy"), math.nan)
-            )
+            info = {"diverged": True, "time": self.sim.time, **dict.fromkeys(_INFO_KEYS, math.nan)}
             info.update(dict.fromkeys(_REWARD_KEYS.values(), 0.0))
             return self._last_obs.copy(), 0.0, True, False, info
         obs, reward, fallen, info = self.outcome(a)
@@ -296,7 +293,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         heading_error = self.task.heading_error(state)
         obs = self._observation(state, heading_error)
         self._last_obs = obs
-        fallen = fell(state.lean, self.fall_lean, self._touches_ground())
+        ground, error = self._touches_ground(), state.speed - self.target_speed
+        fallen = fell(state.lean, self.fall_lean, ground, error, self.speed_tolerance)
         info = self._info(state, heading_error)
         for k, v in terms.items():
             info[_REWARD_KEYS[k]] = v
@@ -406,10 +404,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     def _touches_ground(self) -> bool:
         """A frame, fork, rider (or mechanism) geom on the floor (they collide with it only)."""
         d = self.sim.data
-        if d.ncon == 0:
-            return False
-        geoms = d.contact.geom[: d.ncon]
-        return bool(np.any(self._body_geoms[geoms]))
+        return d.ncon > 0 and bool(np.any(self._body_geoms[d.contact.geom[: d.ncon]]))
 
     def _info(self, s: Observation, heading_error: float) -> dict[str, Any]:
         return {

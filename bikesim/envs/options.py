@@ -7,9 +7,10 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
+from bikesim.model import names
 from bikesim.parameters import SPEED_MAX
 from bikesim.states import UprightState
 
@@ -69,6 +70,29 @@ def speed_option(name: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= SPEED_MAX:
         raise ValueError(f"{name}: must be a number in [0, {SPEED_MAX:g}] m/s, got {value!r}")
     return float(value)
+
+
+def check_episode_options(target_speed: object, reset_noise_scale: object, fall_lean: object) -> None:
+    """The target speed (:func:`speed_option`), the reset noise's scale (a number in [0, 10])
+    and the fall lean (in (0, π/2) rad); ``ValueError`` naming the argument otherwise."""
+    speed_option("target_speed", target_speed)
+    for key, value, top in (
+        ("reset_noise_scale", reset_noise_scale, 10.0),
+        ("fall_lean", fall_lean, math.pi / 2),
+    ):
+        if not (isinstance(value, int | float) and math.isfinite(value) and 0 <= value <= top):
+            raise ValueError(f"{key}: must be a number in [0, {top:g}], got {value!r}")
+    assert isinstance(fall_lean, int | float)
+    if not 0 < fall_lean < math.pi / 2:
+        raise ValueError(f"fall_lean: must be in (0, pi/2), got {fall_lean!r}")
+
+
+def check_render_options(render_mode: object, modes: Sequence[str], camera_name: object) -> None:
+    """The render mode (None or one of ``modes``) and the camera (``track`` or ``side``)."""
+    if render_mode is not None and render_mode not in modes:
+        raise ValueError(f"render_mode: must be one of {list(modes)}, got {render_mode!r}")
+    if camera_name not in (names.TRACKING_CAMERA, names.SIDE_CAMERA):
+        raise ValueError(f"camera_name: must be {names.TRACKING_CAMERA!r} or {names.SIDE_CAMERA!r}")
 
 
 def render_size(width: object, height: object) -> tuple[int, int]:

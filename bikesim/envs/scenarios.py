@@ -10,10 +10,12 @@ baselines and the trained policies on them (``docs/rl/unmanned/mechanism_tasks.m
 
 * ``standstill`` — a track stand: at rest (target speed 0), steer free, pushed sideways at
   random (impulses uniform in ±1 N s across the rear frame, 2 s apart on average); success:
-  the lean stays within 0.2 rad for the 10 s.  From rest the steer has almost no authority
-  (its LQR rejects a single push of 0.14 N s; with the mechanism, 2.1 N s).
-* ``low-speed`` — the same at 0.25 m/s with pushes of ±6 N s (steer alone rejects 4.7 N s,
-  steer and mechanism 12 N s).
+  the lean stays within 0.2 rad and the speed within 0.1 m/s of rest for the 10 s (riding
+  away, where the steer has authority, is a failure: ``speed_tolerance``).  From rest the
+  steer has almost no authority (its LQR rejects a single push of 0.14 N s; with the
+  mechanism, 2.1 N s).
+* ``low-speed`` — the same at 0.25 m/s (± 0.1 m/s) with pushes of ±6 N s (steer alone
+  rejects 4.7 N s, steer and mechanism 12 N s).
 * ``hands-free-heading`` — riding no-hands at 5.5 m/s (inside the prototype's self-stable
   range 4.85–7.01 m/s): no steer torque (the steer free), the commanded heading stepping by up
   to ±0.35 rad every 5 s, 20 s episodes; success: upright and a mean |heading error| of at
@@ -62,9 +64,11 @@ class Scenario:
 SCENARIOS: dict[str, Scenario] = {
     "standstill": Scenario(
         "standstill",
-        "at rest, steer free, pushed sideways (±1 N s, every 2 s on average); stay within 0.2 rad of upright",
+        "at rest, steer free, pushed sideways (±1 N s, every 2 s on average); stay within 0.2 rad of upright "
+        "and within 0.1 m/s of rest",
         {
             "target_speed": 0.0,
+            "speed_tolerance": 0.1,
             "fall_lean": 0.2,
             "reset_noise_scale": 0.0,
             "pushes": {"impulse": 1.0, "interval": 2.0},
@@ -73,9 +77,11 @@ SCENARIOS: dict[str, Scenario] = {
     ),
     "low-speed": Scenario(
         "low-speed",
-        "0.25 m/s, pushed sideways (±6 N s, every 2 s on average); stay within 0.2 rad of upright",
+        "0.25 m/s, pushed sideways (±6 N s, every 2 s on average); stay within 0.2 rad of upright and "
+        "within 0.1 m/s of the speed",
         {
             "target_speed": 0.25,
+            "speed_tolerance": 0.1,
             "fall_lean": 0.2,
             "reset_noise_scale": 0.0,
             "pushes": {"impulse": 6.0, "interval": 2.0},

@@ -138,9 +138,17 @@ def waypoints(x: Any, y: Any, yaw: Any, turns: Any, spacing: float, xp: Any) -> 
     return x + xp.cumsum(spacing * xp.cos(headings)), y + xp.cumsum(spacing * xp.sin(headings))
 
 
-def fell(lean: Any, fall_lean: float, touches_ground: Any) -> Any:
-    """The termination condition: |lean| beyond ``fall_lean`` or a body on the ground."""
-    return (abs(lean) > fall_lean) | touches_ground
+def fell(
+    lean: Any,
+    fall_lean: float,
+    touches_ground: Any,
+    speed_error: Any = 0.0,
+    speed_tolerance: float = math.inf,
+) -> Any:
+    """The termination condition: |lean| beyond ``fall_lean``, a body on the ground, or the
+    speed more than ``speed_tolerance`` [m/s] from the target (``speed_error`` = v − v_target;
+    a task that asks to stand or creep is failed by riding away)."""
+    return (abs(lean) > fall_lean) | touches_ground | (abs(speed_error) > speed_tolerance)
 
 
 class Task:

@@ -61,9 +61,10 @@ class UnmannedBicycleEnv(BicycleEnv):
       ω = 25 rad/s on its own inertia:
       :func:`~bikesim.mechanism.servo.shift_servo`).  The frame feels, at the base joints, the
       servo's reaction while the load accelerates (≈ −(m_platform + m_load) ü sideways at the
-      mount, leaning the frame away from the shift) and then the load's weight carried at u
-      (a lean moment ≈ (m_platform + m_load) g u towards the shift): a lean-torque input with a
-      reaction kick first.
+      mount, leaning the frame away from the shift) and the load's weight carried at u (a lean
+      moment ≈ (m_platform + m_load) g u towards the shift).  At rest the reaction wins: a step
+      to the right leans the bicycle left (``docs/results/load_servo_response.md``; a step of
+      the whole travel settles in 0.35 s, the motors at their limit).
     * ``"rotation"``: the tilt torque on the platform about the crossbar axis [N m] (positive:
       right end down), ±91.3 N m for the prototype (±34.2 N m for the light set: what the
       actuators deliver at the nominal pose while holding the load), its position held by a task-space
@@ -134,8 +135,10 @@ class UnmannedBicycleEnv(BicycleEnv):
 
     * v1: the mechanism action is the load's lateral position (``mechanism_action="shift"``;
       v0's tilt torque is ``"rotation"``, the raw efforts ``"efforts"``); the default mechanism
-      is the design study's prototype (``docs/unmanned_design.md``); ``hands_free``;
-      ``zero_tilt`` is ``zero_mechanism``.
+      is the design study's prototype (``docs/unmanned_design.md``); ``hands_free``, ``cargo``;
+      ``zero_tilt`` is ``zero_mechanism``; from ``Bicycle-v0``'s arguments ``pushes``,
+      ``task_options`` and ``speed_tolerance`` (new to both); the scenarios
+      (:func:`make_scenario`).
     * v0: (:class:`UnmannedBicycleEnvV0`, kept unchanged) the tilt torque on the 4 kg
       mechanism; ``lock_steer`` and ``initial_lean_range`` added; after 0.1.0 the tilt torque
       realized in native code and the defaults exact mode, 5 ms, 20 ms per env step (were:

@@ -30,6 +30,14 @@ Two servos are named (:data:`KINDS`):
   centred by a soft spring and damper (:func:`rotation_servo`), so the frame feels the
   torque only while the platform turns.
 
+Why the load's *position*: it is what moves the centre of gravity (the static lean it holds
+is (m_platform + m_load) u / Σm h, the design study's static bound), a zero command is the
+rigid, centred load of the frozen-mechanism bicycle (so ``zero_mechanism`` is a clean
+ablation), and the command is bounded by the workspace.  A lateral *force* would leave the
+load free to slide at zero command; the platform's *rotation* moves the load's centre of
+gravity only by its height above the platform times B, and a held tilt torque ends with the
+platform at rest, so the frame feels it only while the platform turns (v0's finding).
+
 The bracketing of step 2 is part of the definition: with it the rotation servo's wrench is
 bit for bit the one of version 0 (``command − k_B B − d_B Ḃ`` and ``k (h − u) − d u̇``).
 """

@@ -99,6 +99,7 @@ class BatchedBicycleEnv:
         self.initial_speed = env.initial_speed
         self.reset_noise_scale = env.reset_noise_scale
         self.fall_lean = env.fall_lean
+        self.speed_tolerance = env.speed_tolerance
         self.action_low = np.asarray(env._action_box.low, np.float64)
         self.action_high = np.asarray(env._action_box.high, np.float64)
         self.observation_spec = env.observation_spec
@@ -191,7 +192,16 @@ class BatchedBicycleEnv:
         entries = bicycle_observation(motion, self.target_speed, heading_error, distance)
         obs = jnp.stack([*entries, *self._extra_observation(data)])
         diverged = ~self.physics.finite(data)
-        done = fell(motion.lean, self.fall_lean, self.physics.touches_ground(data)) | diverged
+        done = (
+            fell(
+                motion.lean,
+                self.fall_lean,
+                self.physics.touches_ground(data),
+                motion.speed - self.target_speed,
+                self.speed_tolerance,
+            )
+            | diverged
+        )
         reward = jnp.where(diverged, 0.0, sum(terms.values()))
         metrics = {f"reward_{k}": jnp.where(diverged, 0.0, v) for k, v in terms.items()}
         return State(

@@ -197,3 +197,57 @@ def test_docstring_ranges_are_the_computed_ones() -> None:
     torque_light = UnmannedBicycleEnv(mechanism=light, mechanism_action="rotation").action_space.high[2]
     assert f"U = {shift:.3f} m for the prototype, {shift_light:.3f} m for the light" in doc
     assert f"±{torque:.1f} N m for the prototype (±{torque_light:.1f} N m for the light" in doc
+
+
+def test_hands_free_speed_is_inside_the_prototypes_self_stable_range() -> None:
+    """The scenarios' docstring names the prototype's weave and capsize speeds (the frozen-
+    mechanism linear model's) and the hands-free speed lies between them."""
+    from bikesim.envs import scenarios
+    from bikesim.parameters import CRESCENDO
+    from bikesim.reference.linear import critical_speeds
+    from bikesim.reference.unmanned import frozen_parameters
+
+    weave, capsize = critical_speeds(frozen_parameters(CRESCENDO, PROTOTYPE))
+    assert weave is not None and capsize is not None
+    assert f"self-stable range {weave:.2f}–{capsize:.2f} m/s" in " ".join((scenarios.__doc__ or "").split())
+    assert weave < SCENARIOS["hands-free-heading"].env_kwargs["target_speed"] < capsize
+
+
+def test_scenario_docstring_impulses_are_the_design_studys() -> None:
+    """The rejected impulses the scenarios' docstring quotes are those of the committed design
+    study (``docs/results/mechanism_design.json``, ``scripts/mechanism_design.py``)."""
+    import json
+    from pathlib import Path
+
+    from bikesim.envs import scenarios
+
+    study = json.loads(
+        (Path(__file__).resolve().parents[2] / "docs" / "results" / "mechanism_design.json").read_text()
+    )
+    proto = next(r for r in study["variants"] if r["label"] == "prototype")
+    doc = " ".join((scenarios.__doc__ or "").split())
+    rest, slow = proto["speeds"]["0"], proto["speeds"]["0.25"]
+    assert f"rejects a single push of {rest['steer']['impulse']:.2f} N s" in doc
+    assert f"with the mechanism, {rest['steer+load']['impulse']:.1f} N s" in doc
+    assert f"steer alone rejects {slow['steer']['impulse']:.1f} N s" in doc
+    assert f"steer and mechanism {slow['steer+load']['impulse']:.0f} N s" in doc
+
+
+def test_riding_away_ends_a_speed_tolerant_episode() -> None:
+    """With ``speed_tolerance`` the episode ends when the speed leaves the band around the
+    target (full pedal from rest passes 0.1 m/s within a second); without it, it runs on."""
+    pedal = np.array([50.0, 0.0, 0.0], dtype=np.float32)
+    ended = []
+    for tolerance in (0.1, None):
+        env = UnmannedBicycleEnv(**AT_REST, speed_tolerance=tolerance)
+        env.reset(seed=0)
+        for k in range(50):
+            obs, _, terminated, _, _ = env.step(pedal)
+            if terminated:
+                break
+        ended.append((terminated, obs[4]))
+    (stopped, v_stopped), (running, v_running) = ended
+    assert stopped and 0.1 < v_stopped < 0.5
+    assert not running and v_running > 0.5
+    with pytest.raises(ValueError, match="speed_tolerance"):
+        UnmannedBicycleEnv(speed_tolerance=-1.0)

@@ -56,7 +56,7 @@ def test_the_mechanisms_wrench_on_the_frame_is_the_references(case: int) -> None
     18-coordinate reference's for the same efforts to 1e-10 of the largest component (1e-13
     measured); the command saturates the motors, so the efforts are far from holding."""
     from bikesim.mechanism.parameters import PROTOTYPE
-    from bikesim.validation.unmanned import FRAME_WRENCH_CASES, compare_frame_wrench
+    from bikesim.validation.unmanned_wrench import FRAME_WRENCH_CASES, compare_frame_wrench
 
     _, state, pose, command = FRAME_WRENCH_CASES[case]
     wrench = compare_frame_wrench(CRESCENDO, PROTOTYPE, state, pose, command, mode="exact")

@@ -1,5 +1,5 @@
 """bikesim's native control callback: its C source (``callback.c``: the exact mode's
-constraints and the unmanned bicycle's tilt torque) and the code that compiles, caches and
+constraints and the unmanned bicycle's mechanism servo) and the code that compiles, caches and
 installs it (:mod:`.build`)."""
 
 from bikesim.sim.native.build import (

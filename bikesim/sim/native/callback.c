@@ -11,11 +11,10 @@
  *    least-squares inverse, the servo law per pose coordinate (stiffness towards the held
  *    pose plus the command's target, damping, the command's force, the load's weight),
  *    minimum-norm limit-weighted efforts, scaled down together beyond a limit -- and written
- *    to their controls.  Like the Python
- *    realization the efforts are computed from the state at the start of each physics step
- *    and held over it: with RK4 the callback runs at each of the four stages, and the
- *    intermediate ones (recognized by their times, bookkept in d->userdata) keep the
- *    controls.  The numeric's data:
+ *    to their controls.  Like the Python realization the efforts are computed from the
+ *    state at the start of each physics step and held over it: with RK4 the callback runs at
+ *    each of the four stages, and the intermediate ones (recognized by their times,
+ *    bookkept in d->userdata) keep the controls.  The numeric's data:
  *
  *        [cmd_actuator, actuator[4], qposadr[4], dofadr[4], psi_offset, b, a, L, h0,
  *         limit[4], stiffness[3], damping[3], hold[3], command_target[3], command_force[3],
@@ -70,8 +69,8 @@
 enum {
   UD_STATUS = 0,       /* 0, or the first failure (STATUS_*) */
   UD_STATUS_TIME = 1,  /* simulation time of that failure [s] */
-  UD_SERVO_TIME = 2,    /* the time of the step start at which the efforts were computed [s] */
-  UD_SERVO_STAGE4 = 3,  /* 1 once RK4's last stage of that step has been seen */
+  UD_SERVO_TIME = 2,   /* the time of the step start at which the efforts were computed [s] */
+  UD_SERVO_STAGE4 = 3, /* 1 once RK4's last stage of that step has been seen */
   UD_ENGAGED = 4,      /* per wheel (2 slots): 1 while its rolling constraints act */
   UD_SLIP = 6,         /* per wheel (2 slots): horizontal speed of its material contact point */
   UD_PLATFORM = 8,     /* servo: platform pose (u, w, B) and its rates at the step start (6 slots) */
