@@ -75,6 +75,7 @@ LAYERS = (
             "bikesim.envs.defaults",
             "bikesim.envs.scenarios",
             "bikesim.envs.disturbances",
+            "bikesim.envs.speed_loop",
         ),
         ("parameters",),
         "observations, tasks, rewards, env ids and defaults, scenarios, disturbances",

@@ -40,6 +40,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from bikesim.envs.observations import observation_index
+from bikesim.envs.speed_loop import SpeedController
 from bikesim.envs.tasks import TASKS
 from bikesim.model import ModelOptions
 from bikesim.parameters import BENCHMARK, WhippleParameters, resolve_parameters
@@ -172,39 +173,6 @@ class LQRController:
         return float(t_ref - self.gains(v) @ (state - x_ref))
 
 
-class SpeedController:
-    """Pedal torque from the speed error e = v − v_target: T = −(k_p e + k_i ∫e dt).
-
-    Anti-windup by conditional integration: the integral does not grow while the output
-    is saturated in the direction the error pushes it, and k_i ∫e is held within the
-    actuator range.  Defaults: k_p = 30 N m/(m/s), k_i = 10 N m/(m s⁻¹ s); the benchmark's
-    effective mass at the rear wheel (≈ 90 kg × r_R = 0.3 m) makes the proportional loop's
-    time constant about 27/k_p ≈ 0.9 s.
-    """
-
-    def __init__(self, limit: float, dt: float, kp: float = 30.0, ki: float = 10.0) -> None:
-        if not (limit > 0.0 and dt > 0.0 and kp >= 0.0 and ki >= 0.0):
-            raise ValueError("SpeedController: limit and dt must be > 0, gains >= 0")
-        self.limit, self.dt, self.kp, self.ki = float(limit), float(dt), float(kp), float(ki)
-        self.integral = 0.0
-
-    def reset(self) -> None:
-        self.integral = 0.0
-
-    def __call__(self, speed_error: float) -> float:
-        """Pedal torque [N m] within ±limit, advancing the integral by one step dt."""
-        unsat = -(self.kp * speed_error + self.ki * self.integral)
-        saturated_same_way = (unsat > self.limit and speed_error < 0.0) or (
-            unsat < -self.limit and speed_error > 0.0
-        )
-        if not saturated_same_way and self.ki > 0.0:
-            self.integral += speed_error * self.dt
-            bound = self.limit / self.ki
-            self.integral = min(max(self.integral, -bound), bound)
-        out = -(self.kp * speed_error + self.ki * self.integral)
-        return min(max(out, -self.limit), self.limit)
-
-
 class HeadingController:
     """Outer loop: heading error e_ψ (target − ψ) [rad] → lean reference φ_ref [rad].
 
@@ -247,8 +215,8 @@ class BicyclePolicy:
     the observed heading error through :class:`HeadingController`.  Call :meth:`reset`
     at the start of each episode (it clears the speed integrator).  The returned action
     [pedal torque, steer torque] (N m, float32) is clipped to the action range; on the
-    unmanned bicycle the tilt torque is zero and the LQR is designed on the frozen-mechanism
-    parameters.
+    unmanned bicycle the mechanism command is zero (the load centred, or no tilt torque) and
+    the LQR is designed on the frozen-mechanism parameters.
     """
 
     def __init__(
@@ -296,13 +264,13 @@ class BicyclePolicy:
             self.lean_ref = self.heading.lean_reference(v, float(o[OBS_HEADING_ERROR]))
         steer = self.lqr.steer_torque(v, o[list(OBS_STATE)], self.lean_ref)
         pedal = self.speed(float(o[OBS_SPEED_ERROR]))
-        action = np.zeros(len(self.low))  # further actions (the tilt torque) stay zero
+        action = np.zeros(len(self.low))  # further actions (the mechanism's) stay zero
         action[:2] = pedal, steer
         return np.clip(action, self.low, self.high).astype(np.float32)
 
 
 class ZeroPolicy:
-    """The zero-action baseline: no pedal and no steer torque (nor tilt torque: ``size`` 3)."""
+    """The zero-action baseline: no pedal and no steer torque (nor mechanism command: ``size`` 3)."""
 
     def __init__(self, size: int = 2) -> None:
         self.size = size

@@ -11,8 +11,8 @@
 * :class:`StandstillShiftController` balances it at rest with the steer locked by shifting
   the load (an LQR on :func:`bikesim.reference.standstill.standstill_lean_model`).
 
-The mechanism's actuation they drive (joints, pose servo, tilt-torque realization, steer
-lock) is :mod:`bikesim.sim.unmanned`.
+The mechanism's actuation they drive (joints, pose servo, steer lock) is
+:mod:`bikesim.sim.unmanned`; the environments' servo is :mod:`bikesim.mechanism.servo`.
 """
 
 from __future__ import annotations

@@ -15,15 +15,16 @@ from numpy.typing import NDArray
 
 from bikesim.envs.defaults import BICYCLE, EnvDefaults
 from bikesim.envs.disturbances import LateralPushes, PushSchedule
-from bikesim.envs.observations import OBSERVATION, bicycle_observation
+from bikesim.envs.observations import OBSERVATION, bicycle_observation, observation_index
 from bikesim.envs.options import (
+    SceneView,
     check_episode_options,
     check_render_options,
     initial_state_option,
-    offscreen_renderer,
     render_size,
     speed_option,
 )
+from bikesim.envs.speed_loop import SpeedController
 from bikesim.envs.tasks import TASKS, Observation, RewardWeights, fell, make_task
 from bikesim.model import ModelOptions, names
 from bikesim.model.bicycle import FRAME_CONTYPE
@@ -37,6 +38,8 @@ from bikesim.states import UprightState
 FloatArray = NDArray[np.float64]
 #: ``info`` key of each reward term.
 _REWARD_KEYS = {k: f"reward_{k}" for k in ("alive", "lean", "speed", "heading", "progress", "effort")}
+#: The speed error's entry in the observation (``speed_hold`` reads it).
+_SPEED_ERROR = observation_index("speed error v − v_target")
 #: ``info``'s physical entries (NaN after a diverged step).
 _INFO_KEYS = ("lean", "steer", "speed", "heading_error", "slip", "energy")
 #: Scale of each initial-state noise (speed [m/s], lean, steer [rad], lean rate, steer rate
@@ -142,6 +145,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | ``reward_weights``  | defaults    | dict or RewardWeights                                   |
     | ``fall_lean``       | π/4         | termination lean [rad]                                  |
     | ``speed_tolerance`` | None        | [m/s]: terminate this far from the target speed         |
+    | ``speed_hold``      | False       | the pedal by a PI on the speed error, not the action    |
     | ``task_options``    | None        | the task's options (:data:`~bikesim.envs.tasks.TASK_OPTIONS`) |
     | ``pushes``          | None        | lateral pushes: ``{"impulse": N s, "interval": s}``     |
     | ``render_mode``     | None        | "rgb_array" or "human"                                  |
@@ -151,7 +155,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     ## Version History
 
     * v0: pedal, steer torques; 3 tasks.  After 0.1.0: exact, 5 ms, 20 ms (was fast, 0.25 ms × 40);
-      ``pushes``, ``task_options`` and ``speed_tolerance`` added (their defaults change nothing).
+      ``pushes``, ``task_options``, ``speed_tolerance`` and ``speed_hold`` added (their defaults
+      change nothing).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
@@ -175,6 +180,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         reward_weights: RewardWeights | dict[str, float] | None = None,
         fall_lean: float = math.pi / 4,
         speed_tolerance: float | None = None,
+        speed_hold: bool = False,
         task_options: dict[str, Any] | None = None,
         pushes: LateralPushes | dict[str, float] | None = None,
         render_mode: str | None = None,
@@ -196,11 +202,12 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         """The lateral pushes (:mod:`bikesim.envs.disturbances`), or None."""
         if not (isinstance(frame_skip, int) and frame_skip >= 1):
             raise ValueError(f"frame_skip: must be an integer >= 1, got {frame_skip!r}")
-        check_episode_options(target_speed, reset_noise_scale, fall_lean)
+        check_episode_options(target_speed, reset_noise_scale, fall_lean, speed_hold)
         self.speed_tolerance = (
             math.inf if speed_tolerance is None else speed_option("speed_tolerance", speed_tolerance)
         )
         """Terminate when the speed is more than this from the target [m/s] (inf: never)."""
+        self.speed_hold = speed_hold
         check_render_options(render_mode, self.metadata["render_modes"], camera_name)
         self.params = resolve_parameters(params)
         self.sim = self._make_simulation(mode, options)
@@ -210,8 +217,6 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
         self.weights = RewardWeights.from_any(reward_weights)
         self.task = make_task(task, float(target_speed), self.weights, task_options)
-        if self.pushes is not None:
-            self.supports_batched_rollout = False  # the pushes are applied between steps
         self.target_speed = float(target_speed)
         self.initial_speed = (
             self.target_speed if initial_speed is None else speed_option("initial_speed", initial_speed)
@@ -236,10 +241,11 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self._body_geoms = (m.geom_contype & FRAME_CONTYPE) != 0
         self._last_obs = np.zeros(len(self.observation_spec))
         self._pushes = PushSchedule()
+        self._speed_loop = SpeedController(float(self._action_high[0]), self.dt) if speed_hold else None
+        if speed_hold or self.pushes is not None:
+            self.supports_batched_rollout = False  # applied between steps
         self.render_mode = render_mode
-        self._renderer: Any = None
-        self._render_size = render_size(width, height)
-        self._camera = camera_name
+        self._view = SceneView(render_mode, *render_size(width, height), camera_name)
 
     # -- gymnasium API -----------------------------------------------------------------
 
@@ -258,6 +264,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         obs_state = self._task_observation()
         self.task.reset(rng, obs_state)
         self._pushes = self.pushes.draw(rng, PUSH_HORIZON) if self.pushes is not None else PushSchedule()
+        if self._speed_loop is not None:
+            self._speed_loop.reset()
         heading_error = self.task.heading_error(obs_state)
         obs = self._observation(obs_state, heading_error)
         self._last_obs = obs
@@ -307,24 +315,11 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        m, d = self.sim.model, self.sim.data
         self.sim.forward()
-        if self.render_mode == "human":
-            if self._renderer is None:
-                from mujoco import viewer
-
-                self._renderer = viewer.launch_passive(m, d)
-            self._renderer.sync()
-            return None
-        if self._renderer is None:
-            self._renderer = offscreen_renderer(m, *self._render_size)
-        self._renderer.update_scene(d, camera=self._camera)
-        return self._renderer.render()
+        return self._view.render(self.sim.model, self.sim.data)
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._view.close()
 
     # -- pickling (subprocess vector envs) -----------------------------------------------
 
@@ -336,6 +331,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             "task": self.task.state(),
             "last_obs": self._last_obs,
             "pushes": self._pushes,
+            "speed_loop": None if self._speed_loop is None else self._speed_loop.integral,
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -345,6 +341,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.task.set_state(state["task"])
         self._last_obs = state["last_obs"]
         self._pushes = state["pushes"]
+        if self._speed_loop is not None:
+            self._speed_loop.integral = state["speed_loop"]
 
     # -- hooks for variants (the unmanned bicycle) -----------------------------------------
 
@@ -378,6 +376,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     def _actuate(self, action: FloatArray) -> None:
         """Apply a (clipped) action for one control step (``frame_skip`` physics steps), and
         the pushes that fall due within it."""
+        if self._speed_loop is not None:  # the pedal from the speed error at the step's start
+            action = np.array([self._speed_loop(float(self._last_obs[_SPEED_ERROR])), *action[1:]])
         if self._action_is_ctrl:
             self.sim.data.ctrl[:] = action
         else:

@@ -72,10 +72,15 @@ def speed_option(name: str, value: object) -> float:
     return float(value)
 
 
-def check_episode_options(target_speed: object, reset_noise_scale: object, fall_lean: object) -> None:
-    """The target speed (:func:`speed_option`), the reset noise's scale (a number in [0, 10])
-    and the fall lean (in (0, π/2) rad); ``ValueError`` naming the argument otherwise."""
+def check_episode_options(
+    target_speed: object, reset_noise_scale: object, fall_lean: object, speed_hold: object
+) -> None:
+    """The target speed (:func:`speed_option`), the reset noise's scale (a number in [0, 10]),
+    the fall lean (in (0, π/2) rad) and ``speed_hold`` (a bool); ``ValueError`` naming the
+    argument otherwise."""
     speed_option("target_speed", target_speed)
+    if not isinstance(speed_hold, bool):
+        raise ValueError(f"speed_hold: must be True or False, got {speed_hold!r}")
     for key, value, top in (
         ("reset_noise_scale", reset_noise_scale, 10.0),
         ("fall_lean", fall_lean, math.pi / 2),
@@ -119,3 +124,32 @@ def offscreen_renderer(model: Any, width: int, height: int) -> Any:
             "machines need MUJOCO_GL=egl (Debian: libegl1) or MUJOCO_GL=osmesa (libosmesa6), set before "
             "mujoco is imported"
         ) from None
+
+
+class SceneView:
+    """An env's view of its scene: ``rgb_array`` frames of ``width`` × ``height`` from
+    ``camera`` (:func:`offscreen_renderer`), or MuJoCo's passive viewer for ``human``; made on
+    first use, closed by :meth:`close`."""
+
+    def __init__(self, mode: str | None, width: int, height: int, camera: str) -> None:
+        self.mode, self.width, self.height, self.camera = mode, width, height, camera
+        self._renderer: Any = None
+
+    def render(self, model: Any, data: Any) -> Any:
+        """The frame of ``data`` (its derived quantities current), or None for ``human``."""
+        if self.mode == "human":
+            if self._renderer is None:
+                from mujoco import viewer
+
+                self._renderer = viewer.launch_passive(model, data)
+            self._renderer.sync()
+            return None
+        if self._renderer is None:
+            self._renderer = offscreen_renderer(model, self.width, self.height)
+        self._renderer.update_scene(data, camera=self.camera)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

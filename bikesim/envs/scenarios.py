@@ -11,7 +11,9 @@ baselines and the trained policies on them (``docs/rl/unmanned/mechanism_tasks.m
 * ``standstill`` — a track stand: at rest (target speed 0), steer free, pushed sideways at
   random (impulses uniform in ±1 N s across the rear frame, 2 s apart on average); success:
   the lean stays within 0.2 rad and the speed within 0.1 m/s of rest for the 10 s (riding
-  away, where the steer has authority, is a failure: ``speed_tolerance``).  From rest the
+  away, where the steer has authority, is a failure: ``speed_tolerance``; the pedal is the
+  env's speed loop, ``speed_hold``, as in the LQR baselines, so that steer and load are what
+  balances).  From rest the
   steer has almost no authority (its LQR rejects a single push of 0.14 N s; with the
   mechanism, 2.1 N s).
 * ``low-speed`` — the same at 0.25 m/s (± 0.1 m/s) with pushes of ±6 N s (steer alone
@@ -69,6 +71,7 @@ SCENARIOS: dict[str, Scenario] = {
         {
             "target_speed": 0.0,
             "speed_tolerance": 0.1,
+            "speed_hold": True,
             "fall_lean": 0.2,
             "reset_noise_scale": 0.0,
             "pushes": {"impulse": 1.0, "interval": 2.0},
@@ -82,6 +85,7 @@ SCENARIOS: dict[str, Scenario] = {
         {
             "target_speed": 0.25,
             "speed_tolerance": 0.1,
+            "speed_hold": True,
             "fall_lean": 0.2,
             "reset_noise_scale": 0.0,
             "pushes": {"impulse": 6.0, "interval": 2.0},

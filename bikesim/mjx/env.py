@@ -90,6 +90,8 @@ class BatchedBicycleEnv:
         env = self.gym_env
         if env.pushes is not None:
             raise ValueError("pushes: the batched environment does not apply lateral pushes")
+        if env.speed_hold:
+            raise ValueError("speed_hold: the batched environment takes the pedal from the action")
         self.physics = BatchedPhysics(env.sim, dtype, solver_tolerance, solver_iterations)
         self.dtype = self.physics.dtype
         self.frame_skip = env.frame_skip

@@ -251,3 +251,20 @@ def test_riding_away_ends_a_speed_tolerant_episode() -> None:
     assert not running and v_running > 0.5
     with pytest.raises(ValueError, match="speed_tolerance"):
         UnmannedBicycleEnv(speed_tolerance=-1.0)
+
+
+def test_speed_hold_drives_the_pedal_by_the_speed_loop() -> None:
+    """With ``speed_hold`` the pedal action is ignored and the env's PI holds the target speed;
+    the episode is stepped (not batched) and pickles with its integrator."""
+    pedal = np.array([50.0, 0.0, 0.0], dtype=np.float32)
+    env = UnmannedBicycleEnv(target_speed=5.5, reset_noise_scale=0.0, speed_hold=True)
+    obs, _ = env.reset(seed=0, options={"initial_state": {"speed": 5.0}})  # self-stable: it runs on
+    for _ in range(150):
+        obs, _, terminated, *_ = env.step(pedal)
+        assert not terminated
+    assert abs(obs[5]) < 0.05  # speed error: held at 5.5 m/s despite the full-pedal action
+    assert not env.supports_batched_rollout
+    copy = pickle.loads(pickle.dumps(env))
+    np.testing.assert_array_equal(env.step(pedal)[0], copy.step(pedal)[0])
+    with pytest.raises(ValueError, match="speed_hold: must be True or False"):
+        UnmannedBicycleEnv(speed_hold=1)

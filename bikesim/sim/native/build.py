@@ -2,17 +2,17 @@
 
 The exact contact mode needs the rolling constraint forces inside MuJoCo's own
 pipeline (every RK4 stage, every finite-difference evaluation), and the unmanned
-bicycle's tilt torque is realized at every physics step: at C speed, without the GIL
+bicycle's mechanism command is realized at every physics step: at C speed, without the GIL
 and inside multithreaded ``mujoco.rollout``, a ctypes function pointer installed as
 ``mjcb_control`` does both.  The C file is compiled on first use against the headers and
 the library of the installed ``mujoco`` wheel, and cached under ``$BIKESIM_CACHE_DIR``
 (default ``~/.cache/bikesim``) keyed by the source and the MuJoCo version, so an upgrade
 of MuJoCo rebuilds it.  A C compiler (``cc``) is required for the exact mode and the
-unmanned bicycle's tilt torque; the plain bicycle's fast mode never uses it.
+unmanned bicycle's mechanism servo; the plain bicycle's fast mode never uses it.
 
 The callback keeps its bookkeeping in ``mjData.userdata`` (:data:`USERDATA` slots): a
 status word that :class:`~bikesim.sim.Simulation` reads after each step (:data:`STATUS`),
-the step-start time of the held tilt efforts, and whether each wheel is engaged.
+the step-start time of the held servo efforts, and whether each wheel is engaged.
 """
 
 from __future__ import annotations
@@ -117,7 +117,7 @@ def _compile(target: Path) -> None:
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
         raise NativeBuildError(
-            "compile: the exact contact mode and the unmanned bicycle's tilt torque need a C compiler "
+            "compile: the exact contact mode and the unmanned bicycle's mechanism servo need a C compiler "
             "(cc, gcc or $CC) to build their native callback; none was found"
         )
     try:
@@ -199,6 +199,6 @@ def install_native_callback() -> None:
         and ctypes.cast(current, ctypes.c_void_p).value != ctypes.cast(callback, ctypes.c_void_p).value
     ):
         raise NativeBuildError(
-            "mjcb_control is already set by another component; the exact mode and the tilt torque need it"
+            "mjcb_control is already set by another component; the exact mode and the mechanism servo need it"
         )
     mujoco.set_mjcb_control(callback)
