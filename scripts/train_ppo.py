@@ -50,6 +50,7 @@ from gymnasium.wrappers import RescaleAction
 
 import bikesim  # noqa: F401  (registers the environments)
 from bikesim.control.evaluation import evaluate_policy
+from bikesim.envs.disturbances import LateralPushes
 from bikesim.envs.scenarios import SCENARIO_ENV_ID, SCENARIOS
 from bikesim.rollout.trained import load_policy, policy_metadata, save_policy
 
@@ -64,9 +65,12 @@ class Preset:
     name: str
     timesteps: int
     title: str
-    log_std_init: float = 0.0
+    log_std_init: float | tuple[float, ...] = 0.0
     """The policy's initial log standard deviation in the normalized action space (SB3's 0: a
-    standard deviation of 1, the whole action range)."""
+    standard deviation of 1, the whole action range); a tuple gives one per action."""
+    push_curriculum: bool = False
+    """Raise the pushes' impulse from 10 % to the scenario's over the first 60 % of the steps
+    (:class:`PushCurriculum`)."""
 
 
 #: The unmanned bicycle's tilt-study task on v0 (see the module docstring).
@@ -78,6 +82,11 @@ SCENARIO_TIMESTEPS = {"standstill": 1_000_000, "low-speed": 1_000_000, "hands-fr
 #: steps (the speed leaves its ±0.1 m/s band), so PPO starts with a standard deviation of
 #: e^−2 ≈ 0.14 of the ranges there (the same for the ablations); hands-free keeps SB3's 1.
 SCENARIO_LOG_STD = {"standstill": -2.0, "low-speed": -2.0, "hands-free-heading": 0.0}
+#: Where the pushes are learned by a curriculum: from rest (and at 0.25 m/s) the scenario's
+#: pushes are near the best controller's limit, and PPO started at them learned nothing in
+#: 500 000 steps (its episodes stayed as short as the zero action's).
+SCENARIO_CURRICULUM = {"standstill": True, "low-speed": True, "hands-free-heading": False}
+CURRICULUM_START, CURRICULUM_RAMP = 0.1, 0.6
 
 
 def scenario_preset(name: str, ablation: bool) -> Preset:
@@ -95,6 +104,7 @@ def scenario_preset(name: str, ablation: bool) -> Preset:
         SCENARIO_TIMESTEPS[name],
         f"PPO, unmanned bicycle, {name}: {what}",
         SCENARIO_LOG_STD[name],
+        SCENARIO_CURRICULUM[name],
     )
 
 
@@ -186,6 +196,26 @@ def seeded(preset: Preset, seed: int) -> Preset:
     return dataclasses.replace(preset, name=f"{preset.name}_seed{seed}", title=f"{preset.title}, seed {seed}")
 
 
+def push_curriculum(training_env: Any, full: LateralPushes, timesteps: int) -> Any:
+    """An SB3 callback that sets the training env's pushes to a fraction of ``full``'s impulse:
+    ``CURRICULUM_START`` at the start, rising linearly to 1 over the first ``CURRICULUM_RAMP``
+    of ``timesteps`` (the pushes are drawn at each reset, so the next episodes feel it)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    base = training_env.venv.envs[0].unwrapped
+
+    class PushCurriculum(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            progress = min(1.0, self.num_timesteps / (CURRICULUM_RAMP * timesteps))
+            scale = CURRICULUM_START + (1.0 - CURRICULUM_START) * progress
+            base.pushes = LateralPushes(full.impulse * scale, full.interval)
+
+        def _on_step(self) -> bool:
+            return True
+
+    return PushCurriculum()
+
+
 def train(preset: Preset, timesteps: int, seed: int) -> Path:
     import torch
     from stable_baselines3 import PPO
@@ -210,18 +240,26 @@ def train(preset: Preset, timesteps: int, seed: int) -> Path:
         gamma=0.99,
         gae_lambda=0.95,
         ent_coef=0.0,
-        policy_kwargs={"net_arch": [64, 64], "log_std_init": preset.log_std_init},
+        policy_kwargs={"net_arch": [64, 64]},
         verbose=0,
     )
+    with torch.no_grad():  # SB3's log_std_init is one number; set one per action
+        model.policy.log_std[:] = torch.as_tensor(preset.log_std_init, dtype=torch.float32)
+    callback = None
+    if preset.push_curriculum:
+        full = LateralPushes.from_any(preset.env_kwargs["pushes"])
+        assert full is not None
+        callback = push_curriculum(venv, full, timesteps)
     start, cpu = time.perf_counter(), time.process_time()
-    model.learn(total_timesteps=timesteps)
+    model.learn(total_timesteps=timesteps, callback=callback)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     env = gym.make(preset.env_id, **preset.env_kwargs)
     box = env.action_space
     assert isinstance(box, gym.spaces.Box)
+    curriculum = f"; pushes ramped from {CURRICULUM_START:.0%} to 100 % over the first {CURRICULUM_RAMP:.0%}"
     hyperparameters = (
         "PPO MlpPolicy [64, 64], n_steps 2048, batch 256, lr 3e-4, gamma 0.99, gae_lambda 0.95, "
-        f"ent_coef 0, log_std_init {preset.log_std_init:g}"
+        f"ent_coef 0, initial log_std {preset.log_std_init}" + (curriculum if preset.push_curriculum else "")
     )
     training = {"timesteps": timesteps, "wall_seconds": wall, "cpu_seconds": cpu, "seed": seed,
                 "torch_threads": 1, "hyperparameters": hyperparameters}  # fmt: skip

@@ -22,6 +22,7 @@ from bikesim.control.bicycle import OBS_HEADING_ERROR, OBS_SPEED_ERROR, SpeedCon
 from bikesim.control.discrete import discrete_lqr_gain, zero_order_hold
 from bikesim.control.unmanned import bind_unmanned_env
 from bikesim.reference.unmanned_linear import linearize_unmanned
+from bikesim.sim.unmanned import STEER_LOCK_DAMPING, STEER_LOCK_STIFFNESS
 
 #: Default state weights on (φ, δ, u, B, φ̇, δ̇, u̇, Ḃ), Bryson's rule on the positions: 0.02 rad
 #: of lean, 0.2 rad of steer (those of :data:`bikesim.control.DEFAULT_Q`), 5 cm of platform
@@ -47,7 +48,10 @@ class MechanismLQRPolicy:
     (``env.servo``), sampled with a zero-order hold at ``env.dt``; one gain, as the tasks hold
     the speed.  ``inputs`` picks the inputs the design uses — ``("steer", "mechanism")``,
     ``("steer",)`` (the mechanism held at a zero command: the platform modes stay in the
-    model) or ``("mechanism",)`` (hands-free) — the others' actions are zero.
+    model) or ``("mechanism",)`` (hands-free) — the others' actions are zero.  On an env with
+    ``lock_steer=True`` the design model is closed with the lock's own spring and damper on the
+    steer (:data:`~bikesim.sim.unmanned.STEER_LOCK_STIFFNESS`, ``STEER_LOCK_DAMPING``: a steer
+    torque −k δ − c δ̇) and only the mechanism may be an input.
 
     Parameters: ``env`` (wrapped or not), ``q`` (:data:`MECHANISM_LQR_Q`, or an 8×8 matrix;
     with ``heading`` a ninth weight is appended, :data:`HEADING_WEIGHT`), ``r`` (default
@@ -87,9 +91,17 @@ class MechanismLQRPolicy:
         if unknown or not inputs:
             raise ValueError(f"inputs: a non-empty subset of {self.INPUTS}, got {tuple(inputs)!r}")
         self.inputs = tuple(inputs)
+        locked = bool(getattr(base, "lock_steer", False))
+        if locked and "steer" in self.inputs:
+            raise ValueError("inputs: the steer is locked (lock_steer=True); use ('mechanism',)")
         self.speed = float(base.target_speed if speed is None else speed)
         self.model = linearize_unmanned(base.params, base.mechanism, self.speed, servo)
         A, B = self.model.A, self.model.B
+        if locked:  # the lock's torque on the steer, T_δ = −k δ − c δ̇, closed into A
+            lock = np.zeros(len(A))
+            lock[self.STATE.index("steer δ")] = STEER_LOCK_STIFFNESS
+            lock[self.STATE.index("steer rate δ̇")] = STEER_LOCK_DAMPING
+            A = A - np.outer(B[:, 0], lock)
         Q = np.asarray(q, dtype=float)
         Q = np.diag(Q) if Q.ndim == 1 else Q
         self.heading = heading

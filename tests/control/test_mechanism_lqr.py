@@ -69,3 +69,19 @@ def test_hands_free_the_load_follows_the_heading() -> None:
     result = run_episode(env, policy, seed=3)
     assert not result.terminated
     assert result.settled_abs_heading_error < 0.1
+
+
+def test_with_the_steer_locked_the_design_holds_the_lock_and_the_load_balances() -> None:
+    """``lock_steer=True`` at rest: the design model carries the lock's spring and damper (a
+    design without it, on the free steer, is a different plant), the steer is refused as an
+    input, and the load alone holds a 10 mrad lean (its limit 12 mrad, as with the steer free)
+    that the zero action lets fall."""
+    env = make_scenario("standstill", pushes=None, lock_steer=True)
+    locked = MechanismLQRPolicy(env, inputs=("mechanism",))
+    free = MechanismLQRPolicy(make_scenario("standstill", pushes=None), inputs=("mechanism",))
+    assert max(abs(np.linalg.eigvals(locked.closed_loop))) < 1.0
+    assert not np.allclose(locked.gain, free.gain)
+    with pytest.raises(ValueError, match="locked"):
+        MechanismLQRPolicy(env)
+    assert holds(env, locked, 0.01) and holds(env, locked, -0.01)
+    assert not holds(env, ZeroPolicy(3), 0.01)

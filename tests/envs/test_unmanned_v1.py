@@ -241,7 +241,7 @@ def test_riding_away_ends_a_speed_tolerant_episode() -> None:
     for tolerance in (0.1, None):
         env = UnmannedBicycleEnv(**AT_REST, speed_tolerance=tolerance)
         env.reset(seed=0)
-        for k in range(50):
+        for _k in range(50):
             obs, _, terminated, _, _ = env.step(pedal)
             if terminated:
                 break
