@@ -6,14 +6,14 @@ LQR baselines and trained PPO policies → ``docs/rl/unmanned/mechanism_tasks.md
     python scripts/mechanism_tasks.py --report-only
 
 For each scenario (:data:`bikesim.envs.scenarios.SCENARIOS`: ``standstill``, ``low-speed``,
-``hands-free-heading``), 100 seeded episodes (seeds 10000 + i) of:
+``hands-free-heading``, ``hands-free-carry``), 100 seeded episodes (seeds 10000 + i) of:
 
 * ``ppo`` — PPO with all inputs (pedal, steer, load position), each training seed;
 * ``ppo, mechanism zeroed`` — the same policies with their mechanism action ignored
   (``zero_mechanism=True``: the load held centred);
 * ``ablation`` — PPO trained with the mechanism action ignored, each training seed;
 * ``lqr`` — :class:`bikesim.control.MechanismLQRPolicy` with the scenario's inputs (steer and
-  load; hands-free: the load alone, the heading in its state);
+  load; hands-free: the load alone, the heading in its state, and with the cargo its integral);
 * ``lqr, steer only`` — the same design with the steer alone (hands-free: no steer torque is
   applied, so it is the zero action);
 * ``zero`` — no action.
@@ -84,9 +84,11 @@ def evaluate(job: tuple[str, str, str | None, int]) -> dict[str, Any]:
     else:
         env = make_scenario(name)
         if kind == "lqr":
-            policy = MechanismLQRPolicy(env, inputs=s.baseline_inputs, heading=heading)
+            policy = MechanismLQRPolicy(
+                env, inputs=s.baseline_inputs, heading=heading, integral=s.baseline_integral
+            )
         elif kind == "lqr, steer only":
-            policy = MechanismLQRPolicy(env, inputs=("steer",), heading=heading)
+            policy = MechanismLQRPolicy(env, inputs=("steer",), heading=heading, integral=s.baseline_integral)
         else:
             policy = ZeroPolicy(3)
     results = [run_episode(env, policy, 10_000 + i) for i in range(episodes)]
@@ -107,8 +109,19 @@ def evaluate(job: tuple[str, str, str | None, int]) -> dict[str, Any]:
         row["training"] = {
             k: policy.training.get(k) for k in ("timesteps", "wall_seconds", "cpu_seconds", "seed")
         }
+        row["training"]["final_episode_length"] = final_training_length(Path(path))
     print(f"{name} / {kind} / {row['file']}: {100 * row['success_rate']:.0f} %", flush=True)
     return row
+
+
+def final_training_length(path: Path, episodes: int = 50) -> float | None:
+    """The mean length [steps] of the last ``episodes`` training episodes (the stochastic
+    policy, from the run's ``NAME.monitor.csv``), or None without the file."""
+    monitor = path.with_suffix(".monitor.csv")
+    if not monitor.is_file():
+        return None
+    lengths = np.genfromtxt(monitor, delimiter=",", skip_header=2, ndmin=2)[:, 1]
+    return float(np.mean(lengths[-episodes:]))
 
 
 def summarize(rows: list[dict[str, Any]], name: str) -> dict[str, Any]:
@@ -131,7 +144,19 @@ def summarize(rows: list[dict[str, Any]], name: str) -> dict[str, Any]:
         and max(out["lqr, steer only"]["rates"]) <= FLOOR_BASELINE
     )
     out["complete"] = trained
+    out["ppo_short"] = bool(out["ppo"]["rates"]) and max(out["ppo"]["rates"]) < FLOOR_POLICY
     return out
+
+
+def _verdict(summary: dict[str, Any]) -> str:
+    if summary["floor_met"]:
+        return "met"
+    if summary["complete"]:
+        return "not met"
+    if summary["ppo_short"]:
+        seeds = len(summary["ppo"]["rates"])
+        return f"not met (PPO below {FLOOR_POLICY:.0%}; {seeds} of {len(SEEDS)} seeds trained)"
+    return "not evaluated (runs missing)"
 
 
 def report(out: dict[str, Any]) -> str:
@@ -151,11 +176,7 @@ def report(out: dict[str, Any]) -> str:
     ]
     for name, s in SCENARIOS.items():
         summary = out["summary"][name]
-        verdict = (
-            "met"
-            if summary["floor_met"]
-            else ("not met" if summary["complete"] else "not evaluated (runs missing)")
-        )
+        verdict = _verdict(summary)
         lines += [f"## {name}: floor {verdict}", "", f"{s.summary}.", ""]
         lines += ["| policy | success per seed | mean ± spread |", "|---|---|---|"]
         for kind, entry in summary.items():
@@ -164,22 +185,31 @@ def report(out: dict[str, Any]) -> str:
             rates = " / ".join(f"{100 * r:.0f} %" for r in entry["rates"]) or "—"
             mean = "—" if entry["mean"] is None else f"{100 * entry['mean']:.1f} ± {100 * entry['std']:.1f} %"
             lines.append(f"| {kind} | {rates} | {mean} |")
-        trained = [r for r in rows if r["scenario"] == name and r.get("training")]
+        trained = [
+            r
+            for r in rows
+            if r["scenario"] == name and r.get("training") and r["kind"] != "ppo, mechanism zeroed"
+        ]
         if trained:
-            cpu = [r["training"]["cpu_seconds"] / 60 for r in trained if r["training"].get("cpu_seconds")]
-            steps = {r["training"]["timesteps"] for r in trained}
-            lines += ["", f"Training: {', '.join(str(t) for t in sorted(steps))} steps per run, "
-                      f"{min(cpu):.0f}–{max(cpu):.0f} CPU-min per run." if cpu else ""]  # fmt: skip
+            lines += [
+                "",
+                "| training run | steps | CPU-min | last 50 training episodes [steps] |",
+                "|---|---:|---:|---:|",
+            ]
+            for r in trained:
+                t, final = r["training"], r["training"].get("final_episode_length")
+                cpu = "—" if not t.get("cpu_seconds") else f"{t['cpu_seconds'] / 60:.0f}"
+                lines.append(f"| `{r['file']}` | {t['timesteps']} | {cpu} | "
+                             f"{'—' if final is None else f'{final:.0f} / {s.episode_steps}'} |")  # fmt: skip
         lines.append("")
     return "\n".join(lines)
 
 
-def summary_table(out: dict[str, Any]) -> str:
-    """One row per scenario (README): success, mean over the training seeds."""
+def summary_table(out: dict[str, Any], title: bool = True) -> str:
+    """One row per scenario (README, the tilt study): success, mean over the training seeds."""
     kinds = ("ppo", "ppo, mechanism zeroed", "ablation", "lqr", "lqr, steer only", "zero")
-    lines = [
-        "# Mechanism scenarios",
-        "",
+    lines = ["# Mechanism scenarios", ""] if title else []
+    lines += [
         "| scenario | PPO | PPO, mechanism zeroed | ablation (PPO trained without it) | LQR "
         "| LQR, steer only | zero action | floor |",
         "|---|" + "---|" * (len(kinds) + 1),
@@ -194,7 +224,7 @@ def summary_table(out: dict[str, Any]) -> str:
                 cells.append(f"{100 * e['mean']:.0f} % (±{100 * e['std']:.0f})")
             else:
                 cells.append(f"{100 * e['mean']:.0f} %")
-        verdict = "**met**" if s["floor_met"] else ("not met" if s["complete"] else "runs missing")
+        verdict = _verdict(s).replace("met", "**met**", 1) if s["floor_met"] else _verdict(s)
         lines.append(f"| `{name}` | " + " | ".join(cells) + f" | {verdict} |")
     return "\n".join(lines) + "\n"
 

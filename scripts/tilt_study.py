@@ -135,27 +135,21 @@ def write_reports(out: dict[str, Any], folder: Path) -> None:
 
 
 def v1_summary() -> list[str]:
-    """The v1 scenarios' table from ``mechanism_tasks.json`` (``scripts/mechanism_tasks.py``)."""
-    path = OUT / "mechanism_tasks.json"
-    if not path.is_file():
+    """The v1 scenarios' table from ``mechanism_tasks.json`` (``scripts/mechanism_tasks.py``'s
+    own summary table)."""
+    from mechanism_tasks import RESULTS, summary_table
+
+    if not RESULTS.is_file():
         return ["(`scripts/mechanism_tasks.py` has not been run: no v1 results.)", ""]
-    summary = json.loads(path.read_text())["summary"]
-    kinds = ("ppo", "ppo, mechanism zeroed", "ablation", "lqr", "lqr, steer only", "zero")
-    lines = [
+    table = summary_table(json.loads(RESULTS.read_text()), title=False)
+    return [
         "## v1: the load's lateral position",
         "",
-        "`scripts/mechanism_tasks.py`, [mechanism_tasks.md](mechanism_tasks.md).",
+        "`scripts/mechanism_tasks.py`, [mechanism_tasks.md](mechanism_tasks.md): success over 100 "
+        "seeded episodes, PPO as the mean (± spread) over its training seeds.",
         "",
-        "Success over 100 seeded episodes, mean over the training seeds (3 per PPO policy).",
-        "",
-        "| scenario | " + " | ".join(kinds) + " | floor |",
-        "|---|" + "---|" * (len(kinds) + 1),
+        table,
     ]
-    for name, s in summary.items():
-        cells = ["—" if s[k]["mean"] is None else f"{100 * s[k]['mean']:.0f} %" for k in kinds]
-        verdict = "met" if s["floor_met"] else ("not met" if s["complete"] else "runs missing")
-        lines.append(f"| {name} | " + " | ".join(cells) + f" | {verdict} |")
-    return [*lines, ""]
 
 
 def report(out: dict[str, Any]) -> str:

@@ -76,16 +76,26 @@ class Preset:
 #: The unmanned bicycle's tilt-study task on v0 (see the module docstring).
 TILT_TASK: dict[str, Any] = {"task": "balance", "target_speed": 1.5, "initial_lean_range": 0.2}
 #: Environment steps of each scenario's training runs (each run ≤ 60 CPU-minutes here).
-SCENARIO_TIMESTEPS = {"standstill": 1_000_000, "low-speed": 1_000_000, "hands-free-heading": 600_000}
+SCENARIO_TIMESTEPS = {
+    "standstill": 1_000_000,
+    "low-speed": 1_000_000,
+    "hands-free-heading": 600_000,
+    "hands-free-carry": 600_000,
+}
 #: The initial exploration noise of each scenario (log standard deviation, normalized actions):
 #: at rest and at 0.25 m/s a noise of the whole pedal range ends every episode within a few
 #: steps (the speed leaves its ±0.1 m/s band), so PPO starts with a standard deviation of
 #: e^−2 ≈ 0.14 of the ranges there (the same for the ablations); hands-free keeps SB3's 1.
-SCENARIO_LOG_STD = {"standstill": -2.0, "low-speed": -2.0, "hands-free-heading": 0.0}
+SCENARIO_LOG_STD = {"standstill": -2.0, "low-speed": -2.0, "hands-free-heading": 0.0, "hands-free-carry": 0.0}
 #: Where the pushes are learned by a curriculum: from rest (and at 0.25 m/s) the scenario's
 #: pushes are near the best controller's limit, and PPO started at them learned nothing in
 #: 500 000 steps (its episodes stayed as short as the zero action's).
-SCENARIO_CURRICULUM = {"standstill": True, "low-speed": True, "hands-free-heading": False}
+SCENARIO_CURRICULUM = {
+    "standstill": True,
+    "low-speed": True,
+    "hands-free-heading": False,
+    "hands-free-carry": False,
+}
 CURRICULUM_START, CURRICULUM_RAMP = 0.1, 0.6
 
 

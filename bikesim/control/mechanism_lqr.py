@@ -34,14 +34,18 @@ MECHANISM_LQR_Q = (1.0 / 0.02**2, 1.0 / 0.2**2, 1.0 / 0.05**2, 1.0 / 0.7**2, 0.0
 MECHANISM_LQR_R = {"rotation": (1.0, 1.0), "shift": (1.0, 1.0 / 0.02**2)}
 #: Default weight on the heading error [1/rad²] when the heading is tracked: 0.1 rad.
 HEADING_WEIGHT = 1.0 / 0.1**2
+#: Default weight on the heading error's integral [1/(rad s)²] with ``integral=True``: 0.1 rad s.
+INTEGRAL_WEIGHT = 1.0 / 0.1**2
 
 
 class MechanismLQRPolicy:
     """Pedal, steer torque and mechanism command for an unmanned env: (T_δ, c) = −G x on
     x = (φ, δ, u, B, φ̇, δ̇, u̇, Ḃ) from the observation (with ``heading=True``, x also holds
     −e_ψ, the heading error's negative: a target heading to the right is a lean state to the
-    left), the pedal by the speed PI of :class:`~bikesim.control.bicycle.SpeedController`;
-    clipped to the action range.
+    left; with ``integral=True`` also its integral ∫ −e_ψ dt, kept by the policy from the
+    observations and zeroed by :meth:`reset`, so that a constant moment such as an off-centre
+    cargo leaves no heading error), the pedal by the speed PI of
+    :class:`~bikesim.control.bicycle.SpeedController`; clipped to the action range.
 
     G (N m and command units per state unit) is the discrete-time LQR gain of the reference
     model linearized at ``speed`` (default the env's target) with the env's own servo
@@ -54,8 +58,9 @@ class MechanismLQRPolicy:
     torque −k δ − c δ̇) and only the mechanism may be an input.
 
     Parameters: ``env`` (wrapped or not), ``q`` (:data:`MECHANISM_LQR_Q`, or an 8×8 matrix;
-    with ``heading`` a ninth weight is appended, :data:`HEADING_WEIGHT`), ``r`` (default
-    :data:`MECHANISM_LQR_R` for the servo's kind), ``speed`` [m/s], ``heading``.
+    with ``heading`` a ninth weight is appended, :data:`HEADING_WEIGHT`, and with ``integral``
+    a tenth, :data:`INTEGRAL_WEIGHT`), ``r`` (default :data:`MECHANISM_LQR_R` for the servo's
+    kind), ``speed`` [m/s], ``heading``, ``integral``.
     """
 
     STATE = (
@@ -80,7 +85,11 @@ class MechanismLQRPolicy:
         speed: float | None = None,
         heading: bool = False,
         heading_weight: float = HEADING_WEIGHT,
+        integral: bool = False,
+        integral_weight: float = INTEGRAL_WEIGHT,
     ) -> None:
+        if integral and not heading:
+            raise ValueError("integral: the heading error's integral needs heading=True")
         base, self.index, self.low, self.high = bind_unmanned_env(env, self.STATE)
         servo = getattr(base, "servo", None)
         if servo is None:
@@ -114,6 +123,13 @@ class MechanismLQRPolicy:
             A = np.block([[A, np.zeros((8, 1))], [row[None, :]]])
             B = np.vstack([B, np.zeros((1, 2))])
             Q = np.block([[Q, np.zeros((8, 1))], [np.zeros((1, 8)), np.array([[heading_weight]])]])
+        self.integral = integral
+        self._integral = 0.0
+        if integral:  # z' = −e, the ninth state
+            n = len(A)
+            A = np.block([[A, np.zeros((n, 1))], [np.eye(1, n, n - 1), np.zeros((1, 1))]])
+            B = np.vstack([B, np.zeros((1, 2))])
+            Q = np.block([[Q, np.zeros((n, 1))], [np.zeros((1, n)), np.array([[integral_weight]])]])
         weights = MECHANISM_LQR_R[servo.kind] if r is None else tuple(r)
         columns = [self.INPUTS.index(i) for i in self.inputs]
         Ad, Bd = zero_order_hold(A, B[:, columns], float(base.dt))
@@ -121,20 +137,27 @@ class MechanismLQRPolicy:
         self.gain = np.zeros((2, len(A)))
         self.gain[columns] = gain
         self.closed_loop = Ad - Bd @ gain
-        self.speed_loop = SpeedController(float(self.high[0]), float(base.dt))
+        self.dt = float(base.dt)
+        self.speed_loop = SpeedController(float(self.high[0]), self.dt)
 
     def reset(self) -> None:
         self.speed_loop.reset()
+        self._integral = 0.0
 
     def state(self, obs: ArrayLike) -> NDArray[np.float64]:
-        """The design state of an observation."""
+        """The design state of an observation (with ``integral``, the integral so far)."""
         o = np.asarray(obs, dtype=float)
         x = o[self.index]
-        return np.append(x, -o[OBS_HEADING_ERROR]) if self.heading else x
+        if not self.heading:
+            return x
+        x = np.append(x, -o[OBS_HEADING_ERROR])
+        return np.append(x, self._integral) if self.integral else x
 
     def __call__(self, obs: ArrayLike) -> NDArray[np.float32]:
         o = np.asarray(obs, dtype=float)
         steer, command = -(self.gain @ self.state(o))
+        if self.integral:  # forward Euler, as the zero-order-hold design sees it to O(dt)
+            self._integral -= float(o[OBS_HEADING_ERROR]) * self.dt
         action = np.zeros(len(self.low))
         action[:3] = self.speed_loop(float(o[OBS_SPEED_ERROR])), steer, command
         return np.clip(action, self.low, self.high).astype(np.float32)

@@ -21,6 +21,7 @@ from bikesim.envs.options import (
     check_episode_options,
     check_render_options,
     initial_state_option,
+    render_modes,
     render_size,
     speed_option,
 )
@@ -148,7 +149,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | ``speed_hold``      | False       | the pedal by a PI on the speed error, not the action    |
     | ``task_options``    | None        | the task's options (:data:`~bikesim.envs.tasks.TASK_OPTIONS`) |
     | ``pushes``          | None        | lateral pushes: ``{"impulse": N s, "interval": s}``     |
-    | ``render_mode``     | None        | "rgb_array" or "human"                                  |
+    | ``render_mode``     | None        | "rgb_array", or "human" where there is a display        |
     | ``width``, ``height`` | 640, 480  | render size [px]                                        |
     | ``camera_name``     | "track"     | "track" (follows the bicycle) or "side"                 |
 
@@ -159,7 +160,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
       change nothing).
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
+    metadata = {"render_modes": render_modes(), "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
     #: (name, unit, low, high) of each observation, in order.
     observation_spec: tuple[tuple[str, str, float, float], ...] = OBSERVATION
     #: Whether open-loop episodes may run through ``mujoco.rollout`` (no per-step Python).

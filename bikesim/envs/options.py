@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import sys
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -92,8 +93,29 @@ def check_episode_options(
         raise ValueError(f"fall_lean: must be in (0, pi/2), got {fall_lean!r}")
 
 
+def has_display() -> bool:
+    """Whether a window can be opened for ``render_mode="human"``: on Linux an X11 or Wayland
+    display named in the environment (``DISPLAY``, ``WAYLAND_DISPLAY``); elsewhere assumed.
+    Without one, MuJoCo's viewer cannot initialize GLFW and ends the process (no exception)."""
+    if not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def render_modes() -> list[str]:
+    """The env's ``metadata["render_modes"]``: ``rgb_array`` (offscreen), and ``human`` where
+    :func:`has_display` — so that gymnasium's ``check_env``, which renders every declared mode,
+    does not end a headless process."""
+    return ["human", "rgb_array"] if has_display() else ["rgb_array"]
+
+
 def check_render_options(render_mode: object, modes: Sequence[str], camera_name: object) -> None:
     """The render mode (None or one of ``modes``) and the camera (``track`` or ``side``)."""
+    if render_mode == "human" and "human" not in modes:
+        raise ValueError(
+            "render_mode: 'human' needs a display (DISPLAY and WAYLAND_DISPLAY are unset); headless, "
+            "use render_mode='rgb_array' with MUJOCO_GL=egl or osmesa"
+        )
     if render_mode is not None and render_mode not in modes:
         raise ValueError(f"render_mode: must be one of {list(modes)}, got {render_mode!r}")
     if camera_name not in (names.TRACKING_CAMERA, names.SIDE_CAMERA):

@@ -23,6 +23,14 @@ baselines and the trained policies on them (``docs/rl/unmanned/mechanism_tasks.m
   to ±0.35 rad every 5 s, 20 s episodes; success: upright and a mean |heading error| of at
   most 0.1 rad over the second half of every heading period.  Without the mechanism nothing
   but the pedal acts.
+* ``hands-free-carry`` — the same no-hands ride carrying a 5 kg pannier 0.2 m off the
+  frame's mid-plane (``cargo``; its side drawn at each reset and not observed), the course
+  held straight (the heading task with no steps); success: upright and a mean |heading error|
+  of at most 0.1 rad over the second half of every 5 s period.  The cargo's 9.8 N m about
+  the contact line is what the load has to carry away (15 kg about 67 mm to the other side):
+  without it the bicycle spirals to the cargo's side and falls.  The heading's reward weight
+  is 0.1 (not hands-free-heading's 10): spiralling, the heading error sweeps to ±π, and with
+  a weight above 1/π² the step's reward turns negative, so that PPO learned to fall sooner.
 """
 
 from __future__ import annotations
@@ -48,6 +56,9 @@ class Scenario:
     """With a value [rad]: success also needs the settled heading error within it."""
     baseline_inputs: tuple[str, ...] = field(default=("steer", "mechanism"))
     """The inputs the LQR baseline may use (:class:`bikesim.control.MechanismLQRPolicy`)."""
+    baseline_integral: bool = False
+    """Whether the LQR baseline also integrates the heading error (``integral=True``: a
+    constant moment, such as a cargo's, to cancel without a steady heading error)."""
 
     @property
     def episode_steps(self) -> int:
@@ -105,6 +116,23 @@ SCENARIOS: dict[str, Scenario] = {
         },
         heading_tolerance=0.1,
         baseline_inputs=("mechanism",),
+    ),
+    "hands-free-carry": Scenario(
+        "hands-free-carry",
+        "no steer torque at 5.5 m/s with a 5 kg pannier 0.2 m to a side drawn at random; hold the "
+        "course straight by moving the load",
+        {
+            "target_speed": 5.5,
+            "task": "heading",
+            "task_options": {"period": 5.0, "max_change": 0.0},
+            "hands_free": True,
+            "cargo": {"mass": 5.0, "offset": 0.2},
+            "reward_weights": {"heading": 0.1},
+            "max_episode_steps": 1000,
+        },
+        heading_tolerance=0.1,
+        baseline_inputs=("mechanism",),
+        baseline_integral=True,
     ),
 }
 

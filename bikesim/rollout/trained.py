@@ -2,7 +2,8 @@
 
 A trained policy is two files side by side:
 
-* ``NAME.zip`` — the stable-baselines3 model (``model.save``);
+* ``NAME.zip`` — the stable-baselines3 model (``model.save``), of which only the policy's
+  weights (``policy.pth``) are read;
 * ``NAME.json`` — what the model needs to act in the env it was trained in (format
   :data:`POLICY_FORMAT`): the env id and its ``gymnasium.make`` keyword arguments, the
   observation normalization (stable-baselines3's ``VecNormalize`` running mean and variance,
@@ -11,15 +12,26 @@ A trained policy is two files side by side:
 The model acts on normalized observations, ``clip((obs − mean) / sqrt(var + ε), ±clip)``,
 and returns actions in [−1, 1] (it was trained through gymnasium's ``RescaleAction``);
 :class:`TrainedPolicy` maps them back to the env's units (N m), so that it is called like
-every other bikesim policy: ``action = policy(obs)`` on the raw observation.  The JSON keeps
-the normalization as numbers rather than a pickle, so loading runs no pickled code beyond
-stable-baselines3's own model file.
+every other bikesim policy: ``action = policy(obs)`` on the raw observation.
+
+Loading never runs code from the files.  stable-baselines3's ``load`` unpickles the model
+file's ``data`` entry (cloudpickled spaces, schedules, policy classes), so a crafted zip
+could run anything; :func:`load_policy` does not call it.  It reads ``policy.pth`` with
+``torch.load(weights_only=True)`` — PyTorch's restricted unpickler, which builds tensors and
+refuses every other object — and evaluates the actor, ``action_net(tanh(… tanh(W₁ z +
+b₁) …))`` (the deterministic action of an SB3 ``MlpPolicy``: its default activation, tanh),
+in numpy; the layer sizes come from the weights' shapes.  The JSON keeps the normalization as
+numbers rather than a pickle.
 """
 
 from __future__ import annotations
 
+import io
+import itertools
 import json
 import math
+import warnings
+import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,6 +49,8 @@ FloatArray = NDArray[np.float64]
 
 #: Format tag of a trained policy's JSON.
 POLICY_FORMAT = "bikesim-policy/1"
+#: The algorithms whose deterministic action is the ``MlpPolicy`` actor :func:`read_actor` reads.
+ACTOR_ALGORITHMS = ("PPO", "A2C")
 
 
 def metadata_path(path: str | Path) -> Path:
@@ -44,14 +58,81 @@ def metadata_path(path: str | Path) -> Path:
     return Path(path).with_suffix(".json")
 
 
-def _import_sb3(purpose: str) -> Any:
+def _import_torch(purpose: str) -> Any:
     try:
-        import stable_baselines3
+        import torch
     except ImportError as exc:
         raise RolloutInputError(
             f"{purpose} needs the rl extra (pip install 'bikesim[rl]'): {exc}", "policy"
         ) from None
-    return stable_baselines3
+    return torch
+
+
+@dataclass(frozen=True)
+class MlpActor:
+    """The deterministic actor of a stable-baselines3 ``MlpPolicy``: hidden layers
+    ``x ← tanh(W x + b)``, then the linear ``action_net``; float32 weights."""
+
+    hidden: tuple[tuple[NDArray[np.float32], NDArray[np.float32]], ...]
+    output: tuple[NDArray[np.float32], NDArray[np.float32]]
+
+    @property
+    def n_obs(self) -> int:
+        return int((self.hidden[0][0] if self.hidden else self.output[0]).shape[1])
+
+    @property
+    def n_act(self) -> int:
+        return int(self.output[0].shape[0])
+
+    def __call__(self, z: Any) -> NDArray[np.float32]:
+        x = np.asarray(z, dtype=np.float32)
+        for w, b in self.hidden:
+            x = np.tanh(w @ x + b)
+        w, b = self.output
+        return np.asarray(w @ x + b, dtype=np.float32)
+
+
+#: The state-dict keys of an SB3 actor: ``mlp_extractor.policy_net.<i>.weight`` (linear layers
+#: at even indices, tanh between) and ``action_net.weight``.
+_HIDDEN, _OUTPUT = "mlp_extractor.policy_net.", "action_net."
+
+
+def read_actor(path: Path) -> MlpActor:
+    """The actor of the stable-baselines3 model file ``path``, its ``policy.pth`` read with
+    PyTorch's weights-only unpickler (nothing else in the zip is read)."""
+    torch = _import_torch("a trained policy")
+    name = repr(str(path))
+    try:
+        with zipfile.ZipFile(path) as archive:
+            raw = archive.read("policy.pth")
+    except (OSError, KeyError, zipfile.BadZipFile) as exc:
+        raise RolloutInputError(f"{name} is not a stable-baselines3 model file: {exc}", "policy") from None
+    try:
+        with warnings.catch_warnings():  # SB3 saves with pickle protocol 4; torch notes it
+            warnings.simplefilter("ignore", UserWarning)
+            state = torch.load(io.BytesIO(raw), map_location="cpu", weights_only=True)
+    except Exception as exc:  # the weights-only unpickler refuses anything but tensors
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise RolloutInputError(f"{name}: policy.pth refused (weights only): {first}", "policy") from None
+    if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
+        raise RolloutInputError(f"{name}: policy.pth must hold a table of tensors", "policy")
+    arrays = {str(k): v.detach().cpu().numpy().astype(np.float32) for k, v in state.items()}
+
+    def layer(prefix: str) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        w, b = arrays.get(prefix + "weight"), arrays.get(prefix + "bias")
+        if w is None or b is None or w.ndim != 2 or b.shape != (w.shape[0],):
+            raise RolloutInputError(f"{name}: policy.pth has no linear layer {prefix[:-1]!r}", "policy")
+        if not (np.all(np.isfinite(w)) and np.all(np.isfinite(b))):
+            raise RolloutInputError(f"{name}: layer {prefix[:-1]!r} must be finite", "policy")
+        return w, b
+
+    indices = sorted({int(k[len(_HIDDEN) :].split(".")[0]) for k in arrays if k.startswith(_HIDDEN)})
+    hidden = tuple(layer(f"{_HIDDEN}{i}.") for i in indices)
+    output = layer(_OUTPUT)
+    sizes = [w.shape for w, _ in (*hidden, output)]
+    if any(a[0] != b[1] for a, b in itertools.pairwise(sizes)):
+        raise RolloutInputError(f"{name}: the actor's layer sizes do not chain: {sizes}", "policy")
+    return MlpActor(hidden, output)
 
 
 @dataclass
@@ -69,7 +150,7 @@ class TrainedPolicy:
     action_low: FloatArray
     action_high: FloatArray
     training: dict[str, Any] = field(default_factory=dict)
-    model: Any = None
+    actor: MlpActor | None = None
 
     def normalize(self, obs: Any) -> FloatArray:
         """The observation as the model saw it in training."""
@@ -77,8 +158,8 @@ class TrainedPolicy:
         return np.clip(z, -self.clip_obs, self.clip_obs)
 
     def __call__(self, obs: Any) -> NDArray[np.float32]:
-        action, _ = self.model.predict(self.normalize(obs).astype(np.float32), deterministic=True)
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -1.0, 1.0)
+        assert self.actor is not None
+        a = np.clip(self.actor(self.normalize(obs).astype(np.float32)).astype(np.float64), -1.0, 1.0)
         return (self.action_low + 0.5 * (a + 1.0) * (self.action_high - self.action_low)).astype(np.float32)
 
     def reset(self) -> None:
@@ -176,26 +257,22 @@ def trained_env(path: str | Path) -> tuple[str, dict[str, Any]]:
 
 
 def load_policy(path: str | Path) -> TrainedPolicy:
-    """Load ``NAME.zip`` and ``NAME.json`` into a :class:`TrainedPolicy`.
+    """Load ``NAME.zip`` (its actor's weights only, :func:`read_actor`) and ``NAME.json`` into a
+    :class:`TrainedPolicy`; no code from either file runs.
 
     Raises :class:`RolloutInputError` (option ``policy``) with a one-line message when a file
-    is missing or malformed, or the ``rl`` extra is not installed."""
+    is missing or malformed, or the ``rl`` extra (PyTorch, to read the weights) is not
+    installed."""
     path = Path(path)
     meta = _metadata(path)
     where = repr(str(metadata_path(path)))
-    sb3 = _import_sb3("a trained policy")
     algorithm = meta.get("algorithm")
-    cls = getattr(sb3, algorithm, None) if isinstance(algorithm, str) else None
-    if cls is None or not isinstance(algorithm, str):
-        raise RolloutInputError(f"{where}: unknown algorithm {algorithm!r}", "policy")
-    try:
-        model = cls.load(path, device="cpu")
-    except Exception as exc:
+    if algorithm not in ACTOR_ALGORITHMS:
         raise RolloutInputError(
-            f"{str(path)!r} is not a loadable {algorithm} model: {exc}", "policy"
-        ) from None
-    n_obs = int(np.prod(model.observation_space.shape))
-    n_act = int(np.prod(model.action_space.shape))
+            f"{where}: algorithm must be one of {', '.join(ACTOR_ALGORITHMS)}, got {algorithm!r}", "policy"
+        )
+    actor = read_actor(path)
+    n_obs, n_act = actor.n_obs, actor.n_act
     norm = meta.get("observation_normalization")
     if not isinstance(norm, dict):
         raise RolloutInputError(f"{where}: observation_normalization must be a table", "policy")
@@ -214,5 +291,5 @@ def load_policy(path: str | Path) -> TrainedPolicy:
         action_low=_vector(meta, "action_low", n_act, where),
         action_high=_vector(meta, "action_high", n_act, where),
         training=dict(meta.get("training") or {}),
-        model=model,
+        actor=actor,
     )

@@ -85,3 +85,19 @@ def test_with_the_steer_locked_the_design_holds_the_lock_and_the_load_balances()
         MechanismLQRPolicy(env)
     assert holds(env, locked, 0.01) and holds(env, locked, -0.01)
     assert not holds(env, ZeroPolicy(3), 0.01)
+
+
+def test_carrying_a_cargo_hands_free_the_integral_takes_the_heading_error_away() -> None:
+    """``hands-free-carry`` (a 5 kg pannier 0.2 m off-centre, the course held): the load-only
+    LQR with the heading error's integral holds the course within 0.1 rad, without the
+    integral a steady error of several tenths is left, and the zero action falls."""
+    env = make_scenario("hands-free-carry", max_episode_steps=500)
+    with pytest.raises(ValueError, match="integral"):
+        MechanismLQRPolicy(env, inputs=("mechanism",), integral=True)
+    integral = MechanismLQRPolicy(env, inputs=("mechanism",), heading=True, integral=True)
+    assert max(abs(np.linalg.eigvals(integral.closed_loop))) < 1.0
+    held = run_episode(env, integral, seed=1)
+    assert not held.terminated and held.settled_abs_heading_error < 0.1
+    proportional = run_episode(env, MechanismLQRPolicy(env, inputs=("mechanism",), heading=True), seed=1)
+    assert not proportional.terminated and proportional.settled_abs_heading_error > 0.3
+    assert run_episode(env, ZeroPolicy(3), seed=1).terminated

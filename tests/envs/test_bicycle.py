@@ -206,3 +206,41 @@ def test_direct_construction_matches_make() -> None:
     a = BicycleEnv()
     b = gym.make(ENV_ID).unwrapped
     np.testing.assert_array_equal(a.reset(seed=4)[0], b.reset(seed=4)[0])
+
+
+HEADLESS_CHECK = """
+import gymnasium as gym
+from gymnasium.utils.env_checker import check_env
+import bikesim
+for env_id in ("bikesim/Bicycle-v0", "bikesim/UnmannedBicycle-v1"):
+    env = gym.make(env_id)
+    assert env.metadata["render_modes"] == ["rgb_array"], env.metadata
+    check_env(env.unwrapped)  # renders every declared mode
+try:
+    bikesim.envs.BicycleEnv(render_mode="human")
+except ValueError as exc:
+    print(exc)
+"""
+
+
+def test_headless_check_env_renders_and_human_is_a_clear_error() -> None:
+    """Without a display, gymnasium's ``check_env`` with its render check (every declared mode
+    rendered) passes instead of ending the process in GLFW's initialization, and an env made
+    with ``render_mode="human"`` is a one-line error (``gymnasium.make`` instead wraps the
+    ``rgb_array`` mode in its ``HumanRendering``); a subprocess, the display unset there."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env.setdefault("MUJOCO_GL", "egl")
+    probe = subprocess.run(
+        [sys.executable, "-c", "import mujoco; mujoco.Renderer(mujoco.MjModel.from_xml_string('<mujoco/>'))"],
+        env=env, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    if probe.returncode != 0:
+        pytest.skip(f"offscreen rendering unavailable: {probe.stderr.strip().splitlines()[-1:]}")
+    cmd = [sys.executable, "-c", HEADLESS_CHECK]
+    result = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "render_mode: 'human' needs a display" in result.stdout

@@ -268,3 +268,19 @@ def test_speed_hold_drives_the_pedal_by_the_speed_loop() -> None:
     np.testing.assert_array_equal(env.step(pedal)[0], copy.step(pedal)[0])
     with pytest.raises(ValueError, match="speed_hold: must be True or False"):
         UnmannedBicycleEnv(speed_hold=1)
+
+
+def test_carry_scenario_docstring_figures_are_the_cargos() -> None:
+    """The cargo's moment about the contact line and the load shift that cancels it, as the
+    scenarios' docstring quotes them, from the scenario's cargo and the prototype's load."""
+    from bikesim.envs import scenarios
+
+    g = UnmannedBicycleEnv().params.g
+    cargo = Cargo.from_any(SCENARIOS["hands-free-carry"].env_kwargs["cargo"])
+    assert cargo is not None
+    moment = cargo.mass * g * cargo.offset
+    shift = cargo.mass * cargo.offset / PROTOTYPE.m_load
+    doc = " ".join((scenarios.__doc__ or "").split())
+    assert f"{cargo.mass:g} kg pannier {cargo.offset:g} m off" in doc
+    assert f"{moment:.1f} N m about the contact line" in doc
+    assert f"{PROTOTYPE.m_load:g} kg about {1000 * shift:.0f} mm to the other side" in doc

@@ -3,9 +3,11 @@
 
 from __future__ import annotations
 
+import base64
 import json
 import pickle
 import shutil
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -55,16 +57,62 @@ def test_missing_files_are_named(tmp_path: Path) -> None:
         load_policy(tmp_path / "p.zip")
 
 
-def test_loaded_policy_acts_as_stable_baselines3_with_its_vecnormalize() -> None:
-    pytest.importorskip("stable_baselines3")
-    policy = load_policy(SHIPPED)
+@pytest.mark.parametrize(
+    "path", [SHIPPED, *sorted((DOCS / "unmanned").glob("ppo_*.zip"))], ids=lambda p: p.stem
+)
+def test_loaded_policy_acts_as_stable_baselines3_with_its_vecnormalize(path: Path) -> None:
+    """The numpy actor read from the weights alone equals stable-baselines3's own predict (its
+    ``load``, which unpickles, is trusted here: these are the project's own files)."""
+    sb3 = pytest.importorskip("stable_baselines3")
+    policy = load_policy(path)
+    model = sb3.PPO.load(path, device="cpu")
     env = policy.make_env()
-    vecnormalize = pickle.loads((DOCS / "ppo_balance_3mps.vecnormalize.pkl").read_bytes())
-    high = env.action_space.high
+    vecnormalize = pickle.loads(path.with_suffix(".vecnormalize.pkl").read_bytes())
+    low, high = env.action_space.low, env.action_space.high
+    rng = np.random.default_rng(0)
     for seed in range(5):
         obs, _ = env.reset(seed=seed)
-        expected, _ = policy.model.predict(vecnormalize.normalize_obs(obs[None, :]), deterministic=True)
-        np.testing.assert_allclose(policy(obs), np.clip(expected[0], -1, 1) * high, rtol=1e-6)
+        obs = obs + 0.05 * rng.standard_normal(obs.shape).astype(obs.dtype)  # off the reset state
+        expected, _ = model.predict(vecnormalize.normalize_obs(obs[None, :]), deterministic=True)
+        a = np.clip(expected[0], -1, 1)
+        np.testing.assert_allclose(policy(obs), low + 0.5 * (a + 1) * (high - low), rtol=1e-5, atol=1e-5)
+
+
+def _marker_pickle(marker: Path) -> bytes:
+    """A pickle that, when unpickled, creates ``marker`` (what a crafted model file would do)."""
+
+    class Payload:
+        def __reduce__(self):
+            return (Path.touch, (marker,))
+
+    return pickle.dumps(Payload())
+
+
+def _rewritten(source: Path, target: Path, replace: dict[str, bytes]) -> None:
+    with zipfile.ZipFile(source) as old, zipfile.ZipFile(target, "w") as new:
+        for item in old.namelist():
+            new.writestr(item, replace.get(item, old.read(item)))
+    shutil.copy(metadata_path(source), metadata_path(target))
+
+
+def test_a_crafted_model_file_runs_no_code(tmp_path: Path) -> None:
+    """Two crafted zips that would run code under stable-baselines3's ``load``: a pickled object
+    in ``data`` (never read) and a pickle in place of the weights (refused)."""
+    pytest.importorskip("torch")
+    marker = tmp_path / "ran"
+    data = json.loads(zipfile.ZipFile(SHIPPED).read("data"))
+    payload = base64.b64encode(_marker_pickle(marker)).decode()
+    data["extra"] = {":type:": "<class 'object'>", ":serialized:": payload}
+    _rewritten(SHIPPED, tmp_path / "data.zip", {"data": json.dumps(data).encode()})
+    assert load_policy(tmp_path / "data.zip").actor is not None
+    _rewritten(SHIPPED, tmp_path / "weights.zip", {"policy.pth": _marker_pickle(marker)})
+    with pytest.raises(RolloutInputError, match=r"policy\.pth refused \(weights only\)"):
+        load_policy(tmp_path / "weights.zip")
+    assert not marker.exists()
+    (tmp_path / "plain.zip").write_bytes(b"not a zip")
+    shutil.copy(metadata_path(SHIPPED), tmp_path / "plain.json")
+    with pytest.raises(RolloutInputError, match="not a stable-baselines3 model file"):
+        load_policy(tmp_path / "plain.zip")
 
 
 def test_rollout_runs_a_trained_policy_in_its_training_env(tmp_path: Path, capsys) -> None:
@@ -104,11 +152,11 @@ def test_without_the_rl_extra_the_error_says_how_to_install_it(monkeypatch: pyte
 
     real_import = builtins.__import__
 
-    def no_sb3(name, *args, **kwargs):
-        if name == "stable_baselines3":
-            raise ImportError("No module named 'stable_baselines3'")
+    def no_torch(name, *args, **kwargs):
+        if name == "torch":
+            raise ImportError("No module named 'torch'")
         return real_import(name, *args, **kwargs)
 
-    monkeypatch.setattr(builtins, "__import__", no_sb3)
+    monkeypatch.setattr(builtins, "__import__", no_torch)
     with pytest.raises(RolloutInputError, match=r"needs the rl extra \(pip install 'bikesim\[rl\]'\)"):
         load_policy(SHIPPED)
