@@ -2,7 +2,7 @@
 LQR baselines and trained PPO policies → ``docs/rl/unmanned/mechanism_tasks.md``.
 
     python scripts/train_ppo.py --preset standstill --seed 0      # … seeds 0–2, and -ablation
-    python scripts/mechanism_tasks.py [--episodes 100] [--jobs 2]
+    python scripts/mechanism_tasks.py [--episodes 100] [--jobs 2] [--scenario NAME ...]
     python scripts/mechanism_tasks.py --report-only
 
 For each scenario (:data:`bikesim.envs.scenarios.SCENARIOS`: ``standstill``, ``low-speed``,
@@ -47,12 +47,10 @@ SEEDS = (0, 1, 2)
 FLOOR_POLICY, FLOOR_BASELINE = 0.95, 0.50
 
 
-def _jobs(episodes: int) -> list[tuple[str, str, str | None, int]]:
-    """(scenario, kind, policy file or None, episodes) of every evaluation."""
-    from bikesim.envs.scenarios import SCENARIOS
-
+def _jobs(episodes: int, names: list[str]) -> list[tuple[str, str, str | None, int]]:
+    """(scenario, kind, policy file or None, episodes) of every evaluation of ``names``."""
     jobs: list[tuple[str, str, str | None, int]] = []
-    for name in SCENARIOS:
+    for name in names:
         slug = name.replace("-", "_")
         for seed in SEEDS:
             for kind, stem in (("ppo", f"ppo_{slug}"), ("ablation", f"ppo_{slug}_ablation")):
@@ -129,11 +127,16 @@ def summarize(rows: list[dict[str, Any]], name: str) -> dict[str, Any]:
     whether the floor is met."""
     out: dict[str, Any] = {}
     for kind in ("ppo", "ppo, mechanism zeroed", "ablation", "lqr", "lqr, steer only", "zero"):
-        rates = [r["success_rate"] for r in rows if r["scenario"] == name and r["kind"] == kind]
+        mine = [r for r in rows if r["scenario"] == name and r["kind"] == kind]
+        rates = [r["success_rate"] for r in mine]
+        headings = [
+            r["median_settled_heading_error"] for r in mine if r["median_settled_heading_error"] is not None
+        ]
         out[kind] = {
             "rates": rates,
             "mean": float(np.mean(rates)) if rates else None,
             "std": float(np.std(rates)) if rates else None,
+            "heading_error": float(np.mean(headings)) if headings else None,
         }
     trained = len(out["ppo"]["rates"]) == len(SEEDS) and len(out["ablation"]["rates"]) == len(SEEDS)
     out["floor_met"] = bool(
@@ -178,13 +181,20 @@ def report(out: dict[str, Any]) -> str:
         summary = out["summary"][name]
         verdict = _verdict(summary)
         lines += [f"## {name}: floor {verdict}", "", f"{s.summary}.", ""]
-        lines += ["| policy | success per seed | mean ± spread |", "|---|---|---|"]
+        heading = s.env_kwargs.get("task") == "heading"
+        column = " median settled heading error [rad] |" if heading else ""
+        lines += [
+            f"| policy | success per seed | mean ± spread |{column}",
+            "|---|---|---|" + "---|" * heading,
+        ]
         for kind, entry in summary.items():
             if not isinstance(entry, dict):
                 continue
             rates = " / ".join(f"{100 * r:.0f} %" for r in entry["rates"]) or "—"
             mean = "—" if entry["mean"] is None else f"{100 * entry['mean']:.1f} ± {100 * entry['std']:.1f} %"
-            lines.append(f"| {kind} | {rates} | {mean} |")
+            error = entry.get("heading_error")
+            cell = (" — |" if error is None else f" {error:.3f} |") if heading else ""
+            lines.append(f"| {kind} | {rates} | {mean} |{cell}")
         trained = [
             r
             for r in rows
@@ -236,20 +246,35 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--report-only", action="store_true")
+    parser.add_argument(
+        "--scenario",
+        action="append",
+        help="evaluate only this scenario (repeatable); the others' rows are kept from the results file",
+    )
     args = parser.parse_args(argv)
-    from bikesim.envs.scenarios import SCENARIOS
+    from bikesim.envs.scenarios import SCENARIOS, scenario
 
     if args.report_only:
         out = json.loads(RESULTS.read_text())
     else:
+        names = [scenario(n).name for n in args.scenario] if args.scenario else list(SCENARIOS)
+        kept, seconds = [], 0.0
+        if args.scenario and RESULTS.is_file():
+            previous = json.loads(RESULTS.read_text())
+            kept = [r for r in previous["rows"] if r["scenario"] not in names and r["scenario"] in SCENARIOS]
+            seconds = sum(r["seconds"] for r in kept) / max(1, args.jobs)
         started = time.perf_counter()
         with ProcessPoolExecutor(args.jobs) as pool:
-            rows = list(pool.map(evaluate, _jobs(args.episodes)))
+            rows = kept + list(pool.map(evaluate, _jobs(args.episodes, names)))
+        rows.sort(key=lambda r: list(SCENARIOS).index(r["scenario"]))
+        episodes = sorted({r["episodes"] for r in rows})
+        if len(episodes) > 1:
+            print(f"mechanism_tasks: rows of {episodes} episodes each; rerun the others", file=sys.stderr)
         out = {
             "rows": rows,
             "summary": {name: summarize(rows, name) for name in SCENARIOS},
-            "episodes": args.episodes,
-            "wall_seconds": time.perf_counter() - started,
+            "episodes": episodes[0],
+            "wall_seconds": time.perf_counter() - started + seconds,
             "cpus": os.cpu_count(),
         }
         RESULTS.write_text(json.dumps(out, indent=1) + "\n")

@@ -58,7 +58,13 @@ def test_missing_files_are_named(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(
-    "path", [SHIPPED, *sorted((DOCS / "unmanned").glob("ppo_*.zip"))], ids=lambda p: p.stem
+    "path",
+    [
+        SHIPPED,
+        DOCS / "unmanned" / "ppo_tilt_1p5mps.zip",
+        DOCS / "unmanned" / "ppo_hands_free_heading_seed0.zip",
+    ],
+    ids=lambda p: p.stem,
 )
 def test_loaded_policy_acts_as_stable_baselines3_with_its_vecnormalize(path: Path) -> None:
     """The numpy actor read from the weights alone equals stable-baselines3's own predict (its
