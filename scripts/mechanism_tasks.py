@@ -234,7 +234,7 @@ def summary_table(out: dict[str, Any], title: bool = True) -> str:
                 cells.append(f"{100 * e['mean']:.0f} % (±{100 * e['std']:.0f})")
             else:
                 cells.append(f"{100 * e['mean']:.0f} %")
-        verdict = _verdict(s).replace("met", "**met**", 1) if s["floor_met"] else _verdict(s)
+        verdict = "**met**" if s["floor_met"] else _verdict(s)
         lines.append(f"| `{name}` | " + " | ".join(cells) + f" | {verdict} |")
     return "\n".join(lines) + "\n"
 
