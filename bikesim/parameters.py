@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from bikesim.inertia import TriangleInequalityWarning, body_moments, triangle_excesses
+from bikesim.inputfiles import InputFileError, read_small_text
 
 __all__ = [
     "BENCHMARK",
@@ -57,6 +58,9 @@ LENGTH_MAX = 100.0
 RADIUS_MIN = 1e-3
 MASS_RANGE = (1e-3, 1e5)
 INERTIA_MAX = 1e6
+#: The smallest principal moment of inertia [kg m²] (a milligram at a micrometre: below it a
+#: tensor is zero to round-off, and MuJoCo refuses its eigen decomposition).
+INERTIA_MIN = 1e-12
 G_MAX = 100.0
 #: The fastest forward speed [m/s] any command or environment accepts.
 SPEED_MAX = 100.0
@@ -162,9 +166,10 @@ class WhippleParameters:
         if not abs(self.lam) < math.pi / 2:
             raise ParameterError(f"lam: steer axis tilt must satisfy |lam| < pi/2, got {self.lam!r}")
         for _, names, principal in body_moments(self):
-            if principal[0] <= 0.0:
+            if principal[0] < INERTIA_MIN:
                 raise ParameterError(
-                    f"{', '.join(names)}: inertia tensor must be positive definite; principal moments "
+                    f"{', '.join(names)}: inertia tensor must be positive definite with every principal "
+                    f"moment >= {INERTIA_MIN:g} kg m²; principal moments "
                     f"{', '.join(f'{m:.6g}' for m in principal)} kg m²"
                 )
         for excess in triangle_excesses(self):
@@ -209,6 +214,18 @@ class WhippleParameters:
                 )
 
     def _validate_geometry(self) -> None:
+        # Both wheels carry weight at rest: the whole bicycle's centre of mass lies between the
+        # contact points (its x strictly inside (0, w)), or a wheel lifts and the holonomic
+        # model of two wheels on the ground describes nothing real.
+        mass = self.mR + self.mB + self.mH + self.mF
+        x_total = (self.mB * self.xB + self.mH * self.xH + self.mF * self.w) / mass
+        if not 0.0 < x_total < self.w:
+            front = mass * self.g * x_total / self.w
+            raise ParameterError(
+                f"xB, xH: the centre of mass of the whole bicycle (x = {x_total:.6g} m) must lie "
+                f"between the rear and front contacts (0 < x < w = {self.w:.6g} m); at rest the normal "
+                f"forces would be rear {mass * self.g - front:.6g} N, front {front:.6g} N"
+            )
         # Wheels overlap when their centres are closer than the sum of the radii.
         centre_distance = math.hypot(self.w, self.rF - self.rR)
         if centre_distance <= self.rR + self.rF:
@@ -251,7 +268,8 @@ class WhippleParameters:
         unknown = sorted(k for k in values if k not in expected)
         if unknown:
             raise ParameterError(
-                f"{unknown[0]}: unknown key in {source}; the keys are the Meijaard 2007 symbols "
+                f"{unknown[0]}: unknown key in {source} (unknown: {', '.join(unknown)}); the keys are the "
+                "Meijaard 2007 symbols "
                 f"{', '.join(expected)}"
             )
         return cls(**{k: values[k] for k in expected})
@@ -306,13 +324,12 @@ def load_parameters(path: str | Path) -> WhippleParameters:
 
 
 def read_parameter_text(path: Path) -> str:
-    """The UTF-8 text of a parameter file (errors name the file and the cause)."""
+    """The UTF-8 text of a parameter file: a regular file of at most 1 MiB
+    (:func:`~bikesim.inputfiles.read_small_text`; errors name the file and the cause)."""
     try:
-        return path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(f"{path}: cannot read parameter file ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise ParameterError(f"{path.name}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+        return read_small_text(path, "parameter file")
+    except InputFileError as exc:
+        raise ParameterError(str(exc)) from None
 
 
 def read_parameter_file(path: str | Path) -> dict[str, Any]:
@@ -383,6 +400,11 @@ def resolve_parameters(spec: str | Path | WhippleParameters) -> WhippleParameter
 
     if isinstance(spec, WhippleParameters):
         return spec
+    if not isinstance(spec, str | Path):
+        raise ParameterError(
+            f"params: must be a preset name ({', '.join(PRESETS)}), a path or WhippleParameters, "
+            f"got {type(spec).__name__}"
+        )
     if isinstance(spec, str) and spec in PRESETS:
         return PRESETS[spec]
     if is_benchmark_spec(spec):

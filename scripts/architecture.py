@@ -48,6 +48,7 @@ LAYERS = (
         "parameters",
         (
             "bikesim.parameters",
+            "bikesim.inputfiles",
             "bikesim.conventions",
             "bikesim.states",
             "bikesim._lazy",

@@ -50,7 +50,7 @@ from gymnasium.wrappers import RescaleAction
 
 import bikesim  # noqa: F401  (registers the environments)
 from bikesim.control.evaluation import evaluate_policy
-from bikesim.envs.disturbances import LateralPushes
+from bikesim.envs.disturbances import Cargo, LateralPushes
 from bikesim.envs.scenarios import SCENARIO_ENV_ID, SCENARIOS
 from bikesim.rollout.trained import load_policy, policy_metadata, save_policy
 
@@ -68,9 +68,9 @@ class Preset:
     log_std_init: float | tuple[float, ...] = 0.0
     """The policy's initial log standard deviation in the normalized action space (SB3's 0: a
     standard deviation of 1, the whole action range); a tuple gives one per action."""
-    push_curriculum: bool = False
-    """Raise the pushes' impulse from 10 % to the scenario's over the first 60 % of the steps
-    (:class:`PushCurriculum`)."""
+    curriculum: str | None = None
+    """What a curriculum ramps from 10 % to the scenario's over the first 60 % of the steps
+    (:func:`curriculum_callback`): ``"pushes"`` (their impulse) or ``"cargo"`` (its offset)."""
 
 
 #: The unmanned bicycle's tilt-study task on v0 (see the module docstring).
@@ -87,14 +87,17 @@ SCENARIO_TIMESTEPS = {
 #: steps (the speed leaves its ±0.1 m/s band), so PPO starts with a standard deviation of
 #: e^−2 ≈ 0.14 of the ranges there (the same for the ablations); hands-free keeps SB3's 1.
 SCENARIO_LOG_STD = {"standstill": -2.0, "low-speed": -2.0, "hands-free-heading": 0.0, "hands-free-carry": 0.0}
-#: Where the pushes are learned by a curriculum: from rest (and at 0.25 m/s) the scenario's
-#: pushes are near the best controller's limit, and PPO started at them learned nothing in
-#: 500 000 steps (its episodes stayed as short as the zero action's).
-SCENARIO_CURRICULUM = {
-    "standstill": True,
-    "low-speed": True,
-    "hands-free-heading": False,
-    "hands-free-carry": False,
+#: What each scenario's training ramps up (:func:`curriculum_callback`).  From rest (and at
+#: 0.25 m/s) the scenario's pushes are near the best controller's limit, and PPO started at
+#: them learned nothing in 500 000 steps (its episodes stayed as short as the zero action's).
+#: With the full 0.2 m cargo offset from the start, one seed of three learned to carry it on
+#: one side only (48 % of the episodes: every one with the cargo on the left, none on the
+#: right) and stayed there for 500 000 steps; a small offset first is nearly symmetric.
+SCENARIO_CURRICULUM: dict[str, str | None] = {
+    "standstill": "pushes",
+    "low-speed": "pushes",
+    "hands-free-heading": None,
+    "hands-free-carry": "cargo",
 }
 CURRICULUM_START, CURRICULUM_RAMP = 0.1, 0.6
 
@@ -206,24 +209,33 @@ def seeded(preset: Preset, seed: int) -> Preset:
     return dataclasses.replace(preset, name=f"{preset.name}_seed{seed}", title=f"{preset.title}, seed {seed}")
 
 
-def push_curriculum(training_env: Any, full: LateralPushes, timesteps: int) -> Any:
-    """An SB3 callback that sets the training env's pushes to a fraction of ``full``'s impulse:
-    ``CURRICULUM_START`` at the start, rising linearly to 1 over the first ``CURRICULUM_RAMP``
-    of ``timesteps`` (the pushes are drawn at each reset, so the next episodes feel it)."""
+def curriculum_callback(training_env: Any, preset: Preset, timesteps: int) -> Any:
+    """An SB3 callback that scales the training env's ``preset.curriculum`` (the pushes'
+    impulse or the cargo's offset) to ``CURRICULUM_START`` of the scenario's at the start,
+    rising linearly to 1 over the first ``CURRICULUM_RAMP`` of ``timesteps``; both are drawn
+    or placed at each reset, so the next episodes feel it."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     base = training_env.venv.envs[0].unwrapped
+    what = preset.curriculum
+    pushes = LateralPushes.from_any(preset.env_kwargs.get("pushes"))
+    cargo = Cargo.from_any(preset.env_kwargs.get("cargo"))
+    if {"pushes": pushes, "cargo": cargo}.get(str(what)) is None:
+        raise ValueError(f"curriculum: must name the scenario's pushes or cargo, got {what!r}")
 
-    class PushCurriculum(BaseCallback):
+    class Curriculum(BaseCallback):
         def _on_rollout_start(self) -> None:
             progress = min(1.0, self.num_timesteps / (CURRICULUM_RAMP * timesteps))
             scale = CURRICULUM_START + (1.0 - CURRICULUM_START) * progress
-            base.pushes = LateralPushes(full.impulse * scale, full.interval)
+            if what == "pushes" and pushes is not None:
+                base.pushes = LateralPushes(pushes.impulse * scale, pushes.interval)
+            elif what == "cargo" and cargo is not None:
+                base.cargo = dataclasses.replace(cargo, offset=cargo.offset * scale)
 
         def _on_step(self) -> bool:
             return True
 
-    return PushCurriculum()
+    return Curriculum()
 
 
 def train(preset: Preset, timesteps: int, seed: int) -> Path:
@@ -256,20 +268,19 @@ def train(preset: Preset, timesteps: int, seed: int) -> Path:
     with torch.no_grad():  # SB3's log_std_init is one number; set one per action
         model.policy.log_std[:] = torch.as_tensor(preset.log_std_init, dtype=torch.float32)
     callback = None
-    if preset.push_curriculum:
-        full = LateralPushes.from_any(preset.env_kwargs["pushes"])
-        assert full is not None
-        callback = push_curriculum(venv, full, timesteps)
+    if preset.curriculum is not None:
+        callback = curriculum_callback(venv, preset, timesteps)
     start, cpu = time.perf_counter(), time.process_time()
     model.learn(total_timesteps=timesteps, callback=callback)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     env = gym.make(preset.env_id, **preset.env_kwargs)
     box = env.action_space
     assert isinstance(box, gym.spaces.Box)
-    curriculum = f"; pushes ramped from {CURRICULUM_START:.0%} to 100 % over the first {CURRICULUM_RAMP:.0%}"
+    ramp = f"{CURRICULUM_START * 100:g} % to 100 % over the first {CURRICULUM_RAMP * 100:g} %"
+    curriculum = {"pushes": f"; pushes ramped from {ramp}", "cargo": f"; cargo offset ramped from {ramp}"}
     hyperparameters = (
         "PPO MlpPolicy [64, 64], n_steps 2048, batch 256, lr 3e-4, gamma 0.99, gae_lambda 0.95, "
-        f"ent_coef 0, initial log_std {preset.log_std_init}" + (curriculum if preset.push_curriculum else "")
+        f"ent_coef 0, initial log_std {preset.log_std_init}" + curriculum.get(preset.curriculum or "", "")
     )
     training = {"timesteps": timesteps, "wall_seconds": wall, "cpu_seconds": cpu, "seed": seed,
                 "torch_threads": 1, "hyperparameters": hyperparameters}  # fmt: skip

@@ -122,3 +122,16 @@ def test_cli_compares_mujoco_with_the_reference_of_the_same_balanced_set(tmp_pat
     assert results["mujoco"]["weave"] == pytest.approx(expected[0], rel=1e-8)
     assert results["mujoco"]["capsize"] == pytest.approx(expected[1], rel=1e-8)
     assert raw["weave"] != results["reference"]["weave"]  # the adjustment is a different bicycle
+
+
+def test_rollout_honours_balance_inertia(tmp_path, capsys) -> None:
+    path = tmp_path / "measured.toml"
+    save_parameters(_measured(**BROKEN_FRAME), path)
+    argv = ["rollout", "--params", str(path), "--steps", "20", "--out", str(tmp_path / "r.npz")]
+    assert main(argv) == 2
+    assert "--balance-inertia" in capsys.readouterr().err
+    assert main([*argv, "--balance-inertia"]) == 0
+    err = capsys.readouterr().err
+    assert "warning: --balance-inertia: IByy 12.3 -> " in err
+    balanced, _ = balance_inertia(_measured(**BROKEN_FRAME))
+    assert json.loads((tmp_path / "r.json").read_text())["params"]["IByy"] == balanced.IByy

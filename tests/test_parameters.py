@@ -116,6 +116,16 @@ def test_steer_axis_must_meet_front_wheel(c):
         replaced(c=c)
 
 
+@pytest.mark.parametrize(
+    ("changes", "front"), [({"xB": -0.5}, "front -344.696 N"), ({"xB": 3.0, "mB": 200.0}, "rear -")]
+)
+def test_the_whole_centre_of_mass_lies_between_the_contacts(changes, front):
+    # Behind the rear contact (or ahead of the front one) a wheel would lift at rest.
+    with raises_for("xB, xH", "must lie between the rear and front contacts") as info:
+        replaced(**changes)
+    assert front in str(info.value)
+
+
 def test_head_tube_behind_rear_axle():
     # A steer axis tilted ~76° back meets the rear axle's height behind the rear axle,
     # while still passing through the front wheel.
@@ -282,3 +292,31 @@ def test_json_duplicate_key(tmp_path):
     path.write_text(json.dumps(BENCHMARK.to_dict())[:-1] + ', "mB": 90.0}')
     with pytest.raises(ParameterError, match="^mB: key appears more than once"):
         load_parameters(path)
+
+
+def test_a_parameter_file_must_be_a_small_regular_file(tmp_path):
+    import os
+
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)  # a plain open() would block until a writer came
+    with raises_for(str(fifo), "parameter file must be a regular file"):
+        load_parameters(fifo)
+    big = tmp_path / "big.toml"
+    big.write_text("#" * (2 << 20))
+    with raises_for(str(big), "larger than 1048576 bytes"):
+        load_parameters(big)
+    zero = tmp_path / "zero.toml"
+    zero.symlink_to("/dev/zero")  # endless: read whole, it would fill the memory
+    with raises_for(str(zero), "parameter file must be a regular file"):
+        load_parameters(zero)
+
+
+@pytest.mark.parametrize(
+    ("changes", "fields"),
+    [({"IRxx": 1e-300, "IRyy": 1e-300}, "IRxx, IRyy"),
+     ({"IBxx": 1e-300, "IByy": 1e-300, "IBzz": 1e-300, "IBxz": 0.0}, "IBxx, IByy, IBzz, IBxz")],
+)  # fmt: skip
+def test_inertias_below_round_off_are_refused(changes, fields):
+    # MuJoCo's compiler refused them with its own text ("inertia must have positive eigenvalues").
+    with raises_for(fields, r"every principal moment >= 1e-12 kg m²"):
+        replaced(**changes)

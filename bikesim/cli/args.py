@@ -21,10 +21,34 @@ if TYPE_CHECKING:
     from bikesim.cli.output import CommandResult
     from bikesim.measured import MeasuredParameters
 
-#: The most speeds one ``--speeds`` may expand to.
+#: The most speeds one ``--speeds`` may expand to (the reference's eigenvalues: ~1 s per 10 000).
 MAX_SPEEDS = 100_000
+#: The most points a command that solves each one with MuJoCo or a root search may take
+#: (``table``'s MuJoCo columns ≈ 0.1 s a speed, ``equilibria`` ≈ 0.2 s a lean: a few minutes).
+MAX_SOLVED_POINTS = 500
+
+
+def check_solved_points(values: list[float], option: str, what: str) -> None:
+    """A :class:`UsageError` naming ``option`` when ``values`` has more than
+    :data:`MAX_SOLVED_POINTS` entries (each solved by ``what``)."""
+    if len(values) > MAX_SOLVED_POINTS:
+        raise UsageError(
+            f"argument {option}: at most {MAX_SOLVED_POINTS} values when each is {what}, got {len(values)}"
+        )
+
+
 #: A progression's last value may miss ``first + n * step`` by this many steps.
 PROGRESSION_TOL = 1e-9
+#: The smallest magnitude a nonzero number on the command line may have: below it (down to the
+#: subnormal 1e-320) it is zero to every computation here, and dividing by it overflows.
+TINY = 1e-9
+
+
+def tiny_rule(value: float) -> str | None:
+    """None, or the rule a nonzero ``value`` of magnitude below :data:`TINY` breaks."""
+    return None if value == 0.0 or abs(value) >= TINY else f"must be 0 or of magnitude >= {TINY:g}"
+
+
 SOURCES = ("reference", "mujoco")
 METHODS = ("continuous", "step")
 #: The one default linearization of every command that identifies eigenvalues from MuJoCo:
@@ -126,10 +150,10 @@ def number_value(text: str, what: str, kind: NumberList) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise ValueError(f"{what} {text!r} is not a number") from None
+        raise ValueError(f"{what} {text!r} is not a number; write e.g. {kind.example}") from None
     if not math.isfinite(value):
         raise ValueError(f"{what} {text!r} must be finite")
-    broken = kind.rule(value)
+    broken = tiny_rule(value) or kind.rule(value)
     if broken is not None:
         raise ValueError(f"{what} {text!r} {broken}")
     return value + 0.0  # -0.0 -> 0.0
@@ -227,7 +251,7 @@ def number_arg(rule: Callable[[float], str | None]) -> Callable[[str], float]:
             raise argparse.ArgumentTypeError(f"{text.strip()!r} is not a number") from None
         if not math.isfinite(value):
             raise argparse.ArgumentTypeError(f"{text.strip()!r} must be finite")
-        broken = rule(value)
+        broken = tiny_rule(value) or rule(value)
         if broken is not None:
             raise argparse.ArgumentTypeError(f"{text.strip()!r} {broken}")
         return value + 0.0
@@ -323,7 +347,10 @@ def add_mode_option(sub: argparse.ArgumentParser, help_text: str) -> None:
 def add_mujoco_options(sub: argparse.ArgumentParser) -> None:
     """``--source``, ``--mode`` and ``--method``: which model, and how MuJoCo is linearized."""
     sub.add_argument(
-        "--source", required=True, choices=SOURCES, help="the analytic reference or the MuJoCo model"
+        "--source",
+        choices=SOURCES,
+        default="reference",
+        help="the analytic reference (default) or the MuJoCo model",
     )
     add_mode_option(
         sub,

@@ -16,6 +16,7 @@ from bikesim.cli.args import (
     UsageError,
     add_command,
     add_mujoco_options,
+    check_solved_points,
     mujoco_options,
     parse_speeds,
     speed_arg,
@@ -181,6 +182,8 @@ def _cmd_eig(args: argparse.Namespace) -> str:
     named: NamedParameters = args.params
     mode, method = mujoco_options(args)
     speeds: list[float] = args.speeds
+    if args.source == "mujoco":
+        check_solved_points(speeds, "--speeds", "a MuJoCo linearization")
     values = _eigenvalues(named.params, speeds, args.source, mode, method)
     if args.json:
         payload: Payload = {"source": args.source}
@@ -269,6 +272,7 @@ def _cmd_table(args: argparse.Namespace) -> CommandResult:
     named: NamedParameters = args.params
     p = named.params
     speeds: list[float] = args.speeds
+    check_solved_points(speeds, "--speeds", "two MuJoCo linearizations")
     values = {"reference": eigenvalues(p, speeds)}
     crit: dict[str, tuple[float | None, float | None]] = {"reference": critical_speeds(p)}
     method: str = args.method

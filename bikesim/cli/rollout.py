@@ -74,7 +74,11 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
         "or osmesa when headless)",
     )
     rollout.add_argument("--task", choices=TASKS, default=None, help="the env's task; default balance")
-    add_mode_option(rollout, "contact mode: fast (default) or exact (knife-edge constraints)")
+    add_mode_option(
+        rollout,
+        "contact mode: exact (knife-edge constraints) or fast (soft contacts); default: the env's own "
+        "(exact for every bikesim env) or, with a trained policy, the one it was trained in",
+    )
     rollout.add_argument(
         "--target-speed", type=speed_arg, default=None, metavar="V", help="target speed [m/s]; default 5"
     )
@@ -97,7 +101,8 @@ def _cmd_rollout(args: argparse.Namespace) -> CommandResult:
             f"{MAX_ROLLOUT_STEPS} control steps"
         )
     env_id = args.env or ("bikesim/Bicycle-v0" if named.mechanism is None else "bikesim/UnmannedBicycle-v1")
-    env_kwargs: dict[str, Any] = {"params": named.spec}
+    # The set itself where --balance-inertia changed it (the file as named would be refused).
+    env_kwargs: dict[str, Any] = {"params": named.params if args.balance_inertia else named.spec}
     if args.policy.endswith(".zip"):
         env_id, env_kwargs = _trained_env(args)
     elif named.mechanism is not None:
@@ -110,6 +115,8 @@ def _cmd_rollout(args: argparse.Namespace) -> CommandResult:
     for key in ("mode", "task", "target_speed"):
         if getattr(args, key) is not None:
             env_kwargs[key] = getattr(args, key)
+    given = env_kwargs.get("params")
+    params_label = named.spec if not isinstance(given, str | None) else given or f"{env_id}'s default"
     try:
         result = write_rollouts(
             args.out,
@@ -126,7 +133,10 @@ def _cmd_rollout(args: argparse.Namespace) -> CommandResult:
         )
     except RolloutInputError as exc:
         option = None if exc.option is None else "--" + exc.option.replace("_", "-")
-        raise UsageError(exc.detail if option is None else f"argument {option}: {exc.detail}") from None
+        detail = exc.detail
+        if option == "--env" and args.policy.endswith(".zip"):  # the env_kwargs came from the policy's JSON
+            option, detail = "--policy", f"the env_kwargs of {args.policy[:-4]}.json: {detail}"
+        raise UsageError(detail if option is None else f"argument {option}: {detail}") from None
     summary = result.summary()
     out = Path(args.out)
     diverged = summary["diverged"]
@@ -143,7 +153,7 @@ def _cmd_rollout(args: argparse.Namespace) -> CommandResult:
     lines = [
         f"Rollouts of {result.metadata['env_id']} ({env['mode']} mode, {env['task']} task, target speed "
         f"{env['target_speed']:g} m/s); policy {args.policy}; seed {args.seed} + episode; "
-        f"parameters {named.spec}",
+        f"parameters {params_label}",
         f"{summary['episodes']} episodes of at most {summary['steps']} steps of {env['dt']:g} s: mean "
         f"length {summary['mean_length']:g} steps, mean return {summary['mean_return']:.6g}, "
         f"{summary['terminated']} terminated, {summary['truncated']} truncated",
@@ -167,7 +177,7 @@ def _trained_env(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     named: NamedParameters = args.params
     if named.spec != DEFAULT_PARAMS:
         env_kwargs.update(
-            {"params": named.spec}
+            {"params": named.params if args.balance_inertia else named.spec}
             if named.mechanism is None
             else {"params": named.params, "mechanism": named.mechanism}
         )

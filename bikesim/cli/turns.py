@@ -7,7 +7,15 @@ import math
 
 import numpy as np
 
-from bikesim.cli.args import NamedParameters, UsageError, add_command, leans_arg, speed_arg, steer_arg
+from bikesim.cli.args import (
+    NamedParameters,
+    UsageError,
+    add_command,
+    check_solved_points,
+    leans_arg,
+    speed_arg,
+    steer_arg,
+)
 from bikesim.cli.output import CommandResult, Progress, dumps, json_value, render_table
 
 #: Columns of ``bikesim equilibria``: (key of SteadyTurn.as_dict(), heading, decimals).
@@ -32,6 +40,7 @@ def _cmd_equilibria(args: argparse.Namespace) -> CommandResult:
     from bikesim.reference.steady_turn import NoSteadyTurn, SteadyTurnSolver
 
     named: NamedParameters = args.params
+    check_solved_points(args.lean, "--lean", "a steady turn solved")
     if named.mechanism is not None:
         return _unmanned_equilibria(args, named)
     if args.platform is not None:
@@ -100,6 +109,7 @@ WRENCH_COLUMNS = (("force_u", "F_u [N]"), ("force_w", "F_w [N]"), ("moment_B", "
 
 def _unmanned_equilibria(args: argparse.Namespace, named: NamedParameters) -> CommandResult:
     from bikesim.mechanism import Pose
+    from bikesim.mechanism.kinematics import in_workspace
     from bikesim.reference.unmanned_turn import UnmannedTurnSolver
 
     assert named.mechanism is not None
@@ -107,6 +117,18 @@ def _unmanned_equilibria(args: argparse.Namespace, named: NamedParameters) -> Co
         raise UsageError("argument --speed: the unmanned bicycle's turns are solved at a given speed")
     u, w, b_deg = args.platform if args.platform is not None else (0.0, 0.0, 0.0)
     pose = Pose(u, w, math.radians(b_deg))
+    m = named.mechanism
+    try:
+        with np.errstate(all="ignore"):
+            reachable = in_workspace(m, pose)
+    except (OverflowError, ValueError, np.linalg.LinAlgError):
+        reachable = False
+    if not reachable:
+        raise UsageError(
+            f"argument --platform: the pose U={u:g} m, W={w:g} m, B={b_deg:g} deg is outside the mechanism's "
+            f"workspace (each branch within ±{math.degrees(m.psi_range):g} deg of its nominal angle and "
+            f"±{m.stroke:g} m of stroke, away from singular poses)"
+        )
     solver = UnmannedTurnSolver(named.params, named.mechanism)
     turns: list[dict[str, object]] = []
     missing: list[str] = []

@@ -29,7 +29,7 @@ import json
 import math
 from typing import Any
 
-from bikesim.cli.args import UsageError
+from bikesim.cli.args import UsageError, tiny_rule
 from bikesim.cli.output import Progress
 from bikesim.parameters import ParameterError
 from bikesim.vehicles.parameters import KINDS, STEERING_MODES, VEHICLE_PRESETS
@@ -52,6 +52,9 @@ def _number(rule: str, check: Any) -> Any:
             raise argparse.ArgumentTypeError(f"{text.strip()!r} is not a number") from None
         if not (math.isfinite(value) and check(value)):
             raise argparse.ArgumentTypeError(f"{text.strip()!r} {rule}")
+        broken = tiny_rule(value)
+        if broken is not None:
+            raise argparse.ArgumentTypeError(f"{text.strip()!r} {broken}")
         return value + 0.0
 
     return convert

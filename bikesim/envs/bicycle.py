@@ -13,14 +13,16 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from bikesim.envs.defaults import BICYCLE, EnvDefaults
+from bikesim.envs.defaults import BICYCLE, PUSH_HORIZON, RESET_NOISE, EnvDefaults
 from bikesim.envs.disturbances import LateralPushes, PushSchedule
 from bikesim.envs.observations import OBSERVATION, bicycle_observation, observation_index
 from bikesim.envs.options import (
     SceneView,
     check_episode_options,
+    check_frame_skip,
     check_render_options,
     initial_state_option,
+    refuse_unknown_arguments,
     render_modes,
     render_size,
     speed_option,
@@ -28,7 +30,6 @@ from bikesim.envs.options import (
 from bikesim.envs.speed_loop import SpeedController
 from bikesim.envs.tasks import TASKS, Observation, RewardWeights, fell, make_task
 from bikesim.model import ModelOptions, names
-from bikesim.model.bicycle import FRAME_CONTYPE
 from bikesim.parameters import WhippleParameters, resolve_parameters
 from bikesim.sim.modes import check_mode
 from bikesim.sim.physics import SimulationDiverged
@@ -43,11 +44,6 @@ _REWARD_KEYS = {k: f"reward_{k}" for k in ("alive", "lean", "speed", "heading", 
 _SPEED_ERROR = observation_index("speed error v − v_target")
 #: ``info``'s physical entries (NaN after a diverged step).
 _INFO_KEYS = ("lean", "steer", "speed", "heading_error", "slip", "energy")
-#: Scale of each initial-state noise (speed [m/s], lean, steer [rad], lean rate, steer rate
-#: [rad/s]): a reset draws uniformly in ± reset_noise_scale × these.
-RESET_NOISE = (0.1, 0.02, 0.02, 0.1, 0.1)
-#: Simulated time over which a reset schedules the lateral pushes [s] (ten default episodes).
-PUSH_HORIZON = 100.0
 
 
 class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
@@ -122,7 +118,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     * Termination: |lean| > ``fall_lean``, any frame, fork or rider geom touching the
       ground, the speed more than ``speed_tolerance`` from the target (when given), or a
       diverged simulation (``info["diverged"] = True``; the observation then
-      is the last finite one).
+      is the last finite one); stepped on past a fall, an observation outside its bounds
+      (clipped to them: observations stay in the space).
     * Truncation: ``max_episode_steps`` (10 s at the default control period: 500 steps of
       20 ms, through gymnasium's ``TimeLimit``).
 
@@ -137,8 +134,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     |---------------------|-------------|---------------------------------------------------------|
     | ``params``          | "benchmark" | preset name, .toml/.json path, or WhippleParameters     |
     | ``mode``            | "exact"     | contact mode: "exact" or "fast"                         |
-    | ``timestep``        | None        | physics timestep [s]; None = 0.005 (exact), 0.00025 (fast) |
-    | ``frame_skip``      | None        | physics steps per env step; None = 20 ms / timestep (whole) |
+    | ``timestep``        | None        | [s], 1e-6 to 0.1; None = 0.005 (exact), 0.00025 (fast)  |
+    | ``frame_skip``      | None        | steps per env step, ≤ 1 s of them; None = 20 ms / timestep |
     | ``task``            | "balance"   | "balance", "heading" or "path"                          |
     | ``target_speed``    | 5.0         | [m/s], 0 to 100                                         |
     | ``initial_speed``   | None        | [m/s]; None = target speed                              |
@@ -152,6 +149,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     | ``render_mode``     | None        | "rgb_array", or "human" where there is a display        |
     | ``width``, ``height`` | 640, 480  | render size [px]                                        |
     | ``camera_name``     | "track"     | "track" (follows the bicycle) or "side"                 |
+
+    Any other argument, or a value outside its rule, is a ``ValueError`` that starts with the
+    argument's name.
 
     ## Version History
 
@@ -188,11 +188,13 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         width: int = 640,
         height: int = 480,
         camera_name: str = names.TRACKING_CAMERA,
+        **unknown: Any,
     ) -> None:
         # The arguments, for pickling (``__setstate__`` calls ``__init__`` again).
         self._init_kwargs: dict[str, Any] = {
-            k: v for k, v in locals().items() if k not in ("self", "__class__")
+            k: v for k, v in locals().items() if k not in ("self", "__class__", "unknown")
         }
+        refuse_unknown_arguments(unknown, type(self))
         mode = check_mode(self.defaults.mode if mode is None else mode)
         options = ModelOptions.for_timestep(self.defaults.timestep(mode) if timestep is None else timestep)
         if frame_skip is None:  # the default control period, in whole steps
@@ -201,8 +203,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {task!r}")
         self.pushes = LateralPushes.from_any(pushes)
         """The lateral pushes (:mod:`bikesim.envs.disturbances`), or None."""
-        if not (isinstance(frame_skip, int) and frame_skip >= 1):
-            raise ValueError(f"frame_skip: must be an integer >= 1, got {frame_skip!r}")
+        frame_skip = check_frame_skip(frame_skip, options.timestep)
         check_episode_options(target_speed, reset_noise_scale, fall_lean, speed_hold)
         self.speed_tolerance = (
             math.inf if speed_tolerance is None else speed_option("speed_tolerance", speed_tolerance)
@@ -238,8 +239,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.action_space = self._action_box
         bounds = np.array([o[2:] for o in self.observation_spec], dtype=float)
         self.observation_space = spaces.Box(low=bounds[:, 0], high=bounds[:, 1], dtype=np.float64)
-        # Frame, fork, handlebar, rider (and mechanism): only they collide with the floor.
-        self._body_geoms = (m.geom_contype & FRAME_CONTYPE) != 0
+        self._obs_low, self._obs_high = self.observation_space.low, self.observation_space.high
         self._last_obs = np.zeros(len(self.observation_spec))
         self._pushes = PushSchedule()
         self._speed_loop = SpeedController(float(self._action_high[0]), self.dt) if speed_hold else None
@@ -301,9 +301,12 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         terms = self.task.reward_terms(state, effort)
         heading_error = self.task.heading_error(state)
         obs = self._observation(state, heading_error)
+        outside = bool((obs < self._obs_low).any() or (obs > self._obs_high).any())
+        if outside:  # stepped on past a fall: the observation kept in its space, the episode ended
+            obs = np.minimum(np.maximum(obs, self._obs_low), self._obs_high)
         self._last_obs = obs
-        ground, error = self._touches_ground(), state.speed - self.target_speed
-        fallen = fell(state.lean, self.fall_lean, ground, error, self.speed_tolerance)
+        ground, error = self.sim.frame_on_ground(), state.speed - self.target_speed
+        fallen = outside or fell(state.lean, self.fall_lean, ground, error, self.speed_tolerance)
         info = self._info(state, heading_error)
         for k, v in terms.items():
             info[_REWARD_KEYS[k]] = v
@@ -402,19 +405,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         entries = bicycle_observation(s, self.target_speed, heading_error, self.task.target_distance(s))
         return np.array([*entries, *self._extra_observation()])
 
-    def _touches_ground(self) -> bool:
-        """A frame, fork, rider (or mechanism) geom on the floor (they collide with it only)."""
-        d = self.sim.data
-        return d.ncon > 0 and bool(np.any(self._body_geoms[d.contact.geom[: d.ncon]]))
-
     def _info(self, s: Observation, heading_error: float) -> dict[str, Any]:
-        return {
-            "lean": s.lean,
-            "steer": s.steer,
-            "speed": s.speed,
-            "heading_error": heading_error,
-            "slip": max(self.sim.slip_speeds().tolist()),
-            "energy": self.sim.energy(),
-            "diverged": False,  # a diverged step builds its own info
-            "time": self.sim.time,
-        }
+        slip, energy = max(self.sim.slip_speeds().tolist()), self.sim.energy()  # a diverged step: its own
+        return {"lean": s.lean, "steer": s.steer, "speed": s.speed, "heading_error": heading_error,
+                "slip": slip, "energy": energy, "diverged": False, "time": self.sim.time}  # fmt: skip

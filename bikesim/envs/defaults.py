@@ -15,6 +15,11 @@ from dataclasses import dataclass, field
 
 #: Episode length [s]: ``max_episode_steps`` is this over the default control period.
 EPISODE_SECONDS = 10.0
+#: Scale of each initial-state noise (speed [m/s], lean, steer [rad], lean rate, steer rate
+#: [rad/s]): a reset draws uniformly in ± reset_noise_scale × these.
+RESET_NOISE = (0.1, 0.02, 0.02, 0.1, 0.1)
+#: Simulated time over which a reset schedules the lateral pushes [s] (ten default episodes).
+PUSH_HORIZON = 100.0
 
 
 @dataclass(frozen=True)

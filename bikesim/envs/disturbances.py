@@ -119,7 +119,8 @@ def _from_any(cls: type[_T], value: _T | Mapping[str, Any] | None, option: str, 
     known = [f.name for f in fields(cls)]
     unknown = sorted(str(k) for k in value if k not in known)
     if unknown:
-        raise ValueError(f"{option}: unknown key {unknown[0]!r}; the keys are {', '.join(known)}")
+        listed = ", ".join(map(repr, unknown))
+        raise ValueError(f"{option}: unknown key {listed}; the keys are {', '.join(known)}")
     missing = [k for k in known if k not in value] if every_key else []
     if missing:
         raise ValueError(f"{option}: missing key {missing[0]!r}; the keys are {', '.join(known)}")

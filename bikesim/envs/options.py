@@ -5,6 +5,7 @@ backend is missing."""
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 import os
 import sys
@@ -19,6 +20,42 @@ from bikesim.states import UprightState
 RESET_OPTIONS = ("initial_state",)
 #: Largest initial lean and steer rate [rad/s] an ``initial_state`` may have (the observation bounds).
 MAX_INITIAL_RATE = 100.0
+#: Longest control period ``frame_skip`` × timestep [s] (a step that long is no control loop,
+#: and a huge ``frame_skip`` would make one ``env.step`` run for hours).
+MAX_CONTROL_PERIOD = 1.0
+
+
+def refuse_unknown_arguments(unknown: Mapping[str, Any], env_class: type) -> None:
+    """A ``ValueError`` naming every one of ``unknown`` (keyword arguments no ``__init__`` of
+    ``env_class`` takes) and listing the ones it takes; nothing when ``unknown`` is empty."""
+    if not unknown:
+        return
+    known: set[str] = set()
+    for klass in env_class.__mro__:
+        init = vars(klass).get("__init__")
+        if init is not None and klass is not object:
+            known |= {
+                p.name
+                for p in inspect.signature(init).parameters.values()
+                if p.kind is p.POSITIONAL_OR_KEYWORD and p.name != "self"
+            }
+    names = sorted(str(k) for k in unknown)
+    raise ValueError(
+        f"{names[0]}: not an argument of {env_class.__name__} (unknown: {', '.join(names)}); the "
+        f"arguments are {', '.join(sorted(known))}"
+    )
+
+
+def check_frame_skip(frame_skip: object, timestep: float) -> int:
+    """``frame_skip``: an integer ≥ 1 whose control period ``frame_skip`` × ``timestep`` is at
+    most :data:`MAX_CONTROL_PERIOD`; ``ValueError`` naming it otherwise."""
+    top = max(1, int(MAX_CONTROL_PERIOD / timestep + 1e-9))
+    if isinstance(frame_skip, bool) or not isinstance(frame_skip, int) or not 1 <= frame_skip <= top:
+        raise ValueError(
+            f"frame_skip: must be an integer in [1, {top}] (a control period of at most "
+            f"{MAX_CONTROL_PERIOD:g} s at the timestep {timestep:g} s), got {frame_skip!r}"
+        )
+    return frame_skip
 
 
 def initial_state_option(options: Mapping[str, Any] | None, fall_lean: float) -> UprightState | None:

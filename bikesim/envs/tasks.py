@@ -15,7 +15,7 @@ exactly their sum.  Rewards per control step:
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -45,6 +45,10 @@ class RewardWeights:
             return cls()
         if isinstance(value, RewardWeights):
             return value
+        if not isinstance(value, Mapping):
+            raise ValueError(
+                f"reward_weights: must be None, a RewardWeights or a dict of term weights, got {value!r}"
+            )
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(value) - known)
         if unknown:

@@ -163,7 +163,8 @@ class UnmannedParameters:
         unknown = sorted(k for k in values if k not in ("bicycle", "mechanism"))
         if unknown:
             raise ParameterError(
-                f"{unknown[0]}: unknown key in {source}; an unmanned bicycle file has the tables "
+                f"{unknown[0]}: unknown key in {source} (unknown: {', '.join(unknown)}); an unmanned bicycle "
+                "file has the tables "
                 "bicycle (the 26 symbols) and mechanism"
             )
         for table in ("bicycle", "mechanism"):
@@ -174,7 +175,8 @@ class UnmannedParameters:
         extra = sorted(k for k in values["mechanism"] if k not in fields)
         if extra:
             raise ParameterError(
-                f"mechanism.{extra[0]}: unknown key in {source}; the mechanism's keys are {', '.join(fields)}"
+                f"mechanism.{extra[0]}: unknown key in {source} (unknown: {', '.join(extra)}); the "
+                f"mechanism's keys are {', '.join(fields)}"
             )
         try:
             mechanism = MechanismParameters(**values["mechanism"])

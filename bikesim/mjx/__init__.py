@@ -8,14 +8,23 @@
 * :mod:`~bikesim.mjx.state` — its :class:`State`, field for field Brax's.
 
 ``docs/mjx.md`` has the equivalence with the C envs, the float32 drift and the speed.
+
+Importing it adds XLA's ``--xla_cpu_enable_concurrency_optimized_scheduler=false`` to
+``XLA_FLAGS`` (:mod:`bikesim.mjx.cpu`: without it, batches of 1024 envs and more can stall
+on JAX's CPU backend); XLA reads it when JAX makes its backends, so where JAX computed
+something before this import, a ``RuntimeWarning`` says how to set it.
 """
 
 from __future__ import annotations
 
 import importlib.util
+import os
+import sys
+import warnings
 from typing import TYPE_CHECKING
 
 from bikesim._lazy import lazy_exports
+from bikesim.mjx.cpu import SCHEDULER_FLAG, disable_concurrency_optimized_scheduler
 
 for _module in ("jax", "mujoco.mjx"):
     try:
@@ -24,6 +33,23 @@ for _module in ("jax", "mujoco.mjx"):
         _found = False
     if not _found:
         raise ImportError(f"bikesim.mjx needs {_module}: pip install 'bikesim[mjx]'")
+
+
+def _set_cpu_scheduler_flag() -> None:
+    before = os.environ.get("XLA_FLAGS", "").split()
+    disable_concurrency_optimized_scheduler()
+    bridge = sys.modules.get("jax._src.xla_bridge")
+    if SCHEDULER_FLAG not in before and getattr(bridge, "_backends", None):
+        warnings.warn(
+            f"bikesim.mjx: JAX made its backends before {SCHEDULER_FLAG} was set; on the CPU, batches of "
+            f"1024 envs or more can stall (docs/mjx.md): set XLA_FLAGS={SCHEDULER_FLAG} before JAX's first "
+            "computation, or import bikesim.mjx first",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+
+
+_set_cpu_scheduler_flag()
 
 _EXPORTS = {
     "BatchedPhysics": "physics",

@@ -24,7 +24,8 @@ import jax.numpy as jnp
 import numpy as np
 from mujoco import mjx
 
-from bikesim.envs.bicycle import RESET_NOISE, BicycleEnv
+from bikesim.envs.bicycle import BicycleEnv
+from bikesim.envs.defaults import RESET_NOISE
 from bikesim.envs.observations import bicycle_observation
 from bikesim.envs.tasks import (
     HEADING_STEPS,
@@ -164,10 +165,19 @@ class BatchedBicycleEnv:
 
     def step(self, state: State, action: jax.Array) -> State:
         """One control step (``frame_skip`` physics steps) with ``action`` [N m], clipped to
-        the action box as the gymnasium env clips it."""
-        action = jnp.clip(jnp.asarray(action, self.dtype), self.action_low, self.action_high)
+        the action box as the gymnasium env clips it.  An action of another shape than
+        ``(action_size,)`` is a ``ValueError`` (when traced); a NaN or infinite one, which the
+        gymnasium env refuses, ends the episode here with ``info["invalid_action"]`` = 1 and
+        no control applied (nothing can be raised inside a jitted step)."""
+        action = jnp.asarray(action, self.dtype)
+        if action.shape != (self.action_size,):
+            raise ValueError(f"action: expected shape ({self.action_size},) per env, got {action.shape}")
+        invalid = ~jnp.all(jnp.isfinite(action))
+        action = jnp.where(invalid, 0.0, jnp.clip(action, self.action_low, self.action_high))
         data = self.physics.control_step(state.pipeline_state.data, self.control(action), self.frame_skip)
-        return self.outcome(state, data, action)
+        out = self.outcome(state, data, action)
+        info = {**out.info, "invalid_action": invalid.astype(self.dtype)}
+        return out.replace(done=jnp.maximum(out.done, info["invalid_action"]), info=info)
 
     def outcome(self, state: State, data: mjx.Data, action: jax.Array) -> State:
         """The :class:`State` after the physics steps that led to ``data`` with the (clipped)
@@ -212,7 +222,11 @@ class BatchedBicycleEnv:
             reward=reward.astype(self.dtype),
             done=done.astype(self.dtype),
             metrics=metrics,
-            info={"time": data.time, "diverged": diverged.astype(self.dtype)},
+            info={
+                "time": data.time,
+                "diverged": diverged.astype(self.dtype),
+                "invalid_action": jnp.zeros((), self.dtype),
+            },
         )
 
     # -- the task on arrays ------------------------------------------------------------
@@ -230,7 +244,7 @@ class BatchedBicycleEnv:
             reward=zero,
             done=zero,
             metrics={f"reward_{k}": zero for k in _REWARD_TERMS},
-            info={"time": data.time, "diverged": zero},
+            info={"time": data.time, "diverged": zero, "invalid_action": zero},
         )
 
     def _draw_task(self, key: jax.Array, data: mjx.Data) -> dict[str, jax.Array]:

@@ -54,6 +54,29 @@ _RK4_C = (0.0, 0.5, 0.5, 1.0)
 _RK4_B = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 
 
+#: The Newton iterations a batched model may be given (each one is a solve for every env).
+MAX_SOLVER_ITERATIONS = 1000
+
+
+def check_solver_options(tolerance: object, iterations: object) -> None:
+    """``solver_tolerance`` (None or a number in (0, 1)) and ``solver_iterations`` (None or an
+    integer in [1, :data:`MAX_SOLVER_ITERATIONS`]); ``ValueError`` naming the option otherwise
+    (0 or −1 iterations made every episode diverge at once; a NaN tolerance was accepted)."""
+    if tolerance is not None and (
+        isinstance(tolerance, bool) or not isinstance(tolerance, int | float) or not 0.0 < tolerance < 1.0
+    ):
+        raise ValueError(f"solver_tolerance: must be None or a number in (0, 1), got {tolerance!r}")
+    if iterations is not None and (
+        isinstance(iterations, bool)
+        or not isinstance(iterations, int)
+        or not 1 <= iterations <= MAX_SOLVER_ITERATIONS
+    ):
+        raise ValueError(
+            f"solver_iterations: must be None or an integer in [1, {MAX_SOLVER_ITERATIONS}], "
+            f"got {iterations!r}"
+        )
+
+
 class BatchedPhysics:
     """The bicycle of a C ``sim`` on MJX.
 
@@ -92,6 +115,7 @@ class BatchedPhysics:
                     else "run without jax_enable_x64 (a separate process)"
                 )
             )
+        check_solver_options(solver_tolerance, solver_iterations)
         self.sim, self.mode, self.dtype = sim, sim.mode, dtype
         mj = copy.deepcopy(sim.model)
         if solver_tolerance is not None:

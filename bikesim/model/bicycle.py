@@ -45,6 +45,10 @@ from bikesim.parameters import ParameterError, WhippleParameters, fork_offset
 #: floor's affinity: they meet the floor in both contact modes, and nothing else.  The tyres
 #: touch the floor through their explicit pairs (fast mode) or the rolling constraints (exact).
 FRAME_CONTYPE = 2
+#: Semi-axes of the rider's ellipsoid around B's centre of mass (x, y, z in MuJoCo's axes) [m].
+RIDER_SIZE = (0.18, 0.2, 0.4)
+#: The least clearance [m] at rest for which the rider's ellipsoid collides with the floor.
+RIDER_MIN_CLEARANCE = 1e-3
 
 __all__ = [
     "add_scene",
@@ -123,14 +127,20 @@ def _add_bodies(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> N
         ("top_tube", seat, head_top - rear_centre),
     ):
         _capsule(rear, visual_class, a, b, 0.015, name)
-    rear.add_geom(
+    # Shrunk where B's centre of mass is low, so that at rest it stays a tenth of that height
+    # clear of the floor (reaching into it, it would push the bicycle up: energy from nowhere),
+    # and colliding with nothing when that is under 1 mm (MuJoCo's collision would touch anyway).
+    height = -p.zB
+    rider_geom = rear.add_geom(
         default=visual_class,
         name="rider",
         type=mujoco.mjtGeom.mjGEOM_ELLIPSOID,
-        size=[0.18, 0.2, 0.4],
+        size=[min(1.0, 0.9 * height / RIDER_SIZE[2]) * x for x in RIDER_SIZE],
         pos=rider,
         rgba=[0.8, 0.5, 0.3, 0.35],
     )
+    if 0.1 * height < RIDER_MIN_CLEARANCE:
+        rider_geom.contype = 0
 
     rear.add_camera(
         name=names.TRACKING_CAMERA,

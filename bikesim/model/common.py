@@ -40,6 +40,9 @@ INTEGRATORS = {
     "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
 }
+#: The timesteps a model may have [s]: below 1 µs a second of simulated time takes hours; above
+#: 0.1 s no contact or servo of these models is resolved.
+TIMESTEP_RANGE = (1e-6, 0.1)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,6 +89,10 @@ class ModelOptions:
             "pedal_torque_limit",
             "steer_torque_limit",
         )
+        low, high = TIMESTEP_RANGE
+        if isinstance(self.timestep, int | float) and math.isfinite(self.timestep) and self.timestep > 0:
+            if not low <= self.timestep <= high:  # before the time constants derived from it
+                raise ParameterError(f"timestep: must be in [{low:g}, {high:g}] s, got {self.timestep!r}")
         for name in positive:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):

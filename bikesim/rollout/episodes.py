@@ -20,6 +20,8 @@ if TYPE_CHECKING:
     from bikesim.envs.bicycle import BicycleEnv
 
 FloatArray = NDArray[np.float64]
+#: The longest episode an env of a rollout may be made with [control steps] (a day at 20 ms).
+MAX_EPISODE_STEPS = 4_320_000
 
 
 def make_env(env_id: str, env_kwargs: Mapping[str, Any], render_mode: str | None) -> gym.Env:
@@ -34,12 +36,23 @@ def make_env(env_id: str, env_kwargs: Mapping[str, Any], render_mode: str | None
             f"unknown environment id {env_id!r}; the bikesim environments are: {known}", "env"
         )
     kwargs = dict(env_kwargs)
+    steps = kwargs.get("max_episode_steps")
+    if steps is not None and (
+        isinstance(steps, bool)
+        or not isinstance(steps, int)
+        or not (steps == -1 or 1 <= steps <= MAX_EPISODE_STEPS)
+    ):
+        raise RolloutInputError(
+            f"cannot make {env_id!r}: max_episode_steps: must be an integer in [1, {MAX_EPISODE_STEPS}] "
+            f"or -1 (gymnasium's: no time limit), got {steps!r}",
+            "env",
+        )
     if render_mode is not None:
         kwargs["render_mode"] = render_mode
     try:
         env = gym.make(env_id, **kwargs)
     except (TypeError, ValueError) as exc:
-        raise RolloutInputError(f"cannot make {env_id!r} with {dict(env_kwargs)!r}: {exc}", "env") from None
+        raise RolloutInputError(f"cannot make {env_id!r}: {exc}", "env") from None
     if not isinstance(env.unwrapped, BicycleEnv):
         env.close()
         raise RolloutInputError(

@@ -1,7 +1,8 @@
 """Rollouts written to disk: the ``.npz``, its JSON sidecar and the video, together and atomically.
 
 Every output's place is checked before the run; the files are written to temporary files
-beside their targets and moved into place last, all or none (:func:`_atomic_files`).  The
+beside their targets and moved into place last, all or none, recoverably under any signal
+(:func:`_atomic_files`, :mod:`bikesim.rollout.commit`).  The
 sidecar records the ``.npz``'s SHA-256 (``npz_sha256``), so a pair that does not belong
 together can always be told."""
 
@@ -11,84 +12,38 @@ import contextlib
 import hashlib
 import json
 import os
-import tempfile
+import stat
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from bikesim.rollout.commit import commit, recover, temporary_file
 from bikesim.rollout.errors import RolloutInputError
 from bikesim.rollout.run import DEFAULT_ENV, DEFAULT_STEPS, RolloutResult, run_rollouts
-
-#: Temporary files are named ``.NAME.bikesim-PID.*`` beside their target: a run killed before
-#: it could remove them leaves files that the next run into the same directory removes.
-_TEMP_TAG = ".bikesim-"
-
-
-def _clean_stale(path: Path) -> None:
-    """Remove temporary files of ``path`` left by runs whose process no longer exists."""
-    prefix = f".{path.name}{_TEMP_TAG}"
-    for stale in path.parent.glob(f"{prefix}*"):
-        pid_text = stale.name[len(prefix) :].split(".", 1)[0]
-        if not pid_text.isdigit() or int(pid_text) == os.getpid():
-            continue
-        try:
-            os.kill(int(pid_text), 0)
-        except ProcessLookupError:
-            with contextlib.suppress(OSError):
-                stale.unlink()
-        except OSError:  # the process exists (another user's): leave its files alone
-            continue
 
 
 @contextlib.contextmanager
 def _atomic_files(
     paths: Sequence[Path], cancelled: Callable[[], bool] | None = None
 ) -> Iterator[dict[Path, Path]]:
-    """Temporary files beside ``paths``, moved onto them (``os.replace``) if the block succeeds
-    and removed if it does not.  The moves come last, in order, after every output was checked
-    (:func:`_check_output`) and written; should one of them fail, the ones already made are
-    undone (the earlier files restored), so the outputs change together or not at all."""
+    """Temporary files beside ``paths``, moved onto them if the block succeeds (one
+    :func:`~bikesim.rollout.commit.commit`: all or none, recoverable under any signal) and
+    removed if it does not.  First, commits into the same directories that a killed process
+    left unfinished are finished or rolled back (:func:`~bikesim.rollout.commit.recover`)."""
     temps: dict[Path, Path] = {}
-    backups: dict[Path, Path] = {}
     try:
-        umask = os.umask(0)
-        os.umask(umask)
+        for directory in dict.fromkeys(path.parent for path in paths):
+            recover(directory)
         for path in paths:
-            _clean_stale(path)
-            prefix = f".{path.name}{_TEMP_TAG}{os.getpid()}."
-            fd, name = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=f".tmp{path.suffix}")
-            os.close(fd)
-            os.chmod(name, 0o666 & ~umask)
-            temps[path] = Path(name)
+            temps[path] = temporary_file(path)
         yield temps
         if cancelled is not None and cancelled():  # a termination the run could not see
             raise KeyboardInterrupt
-        for path in paths:  # keep the files being replaced until all moves are made
-            if path.exists():
-                fd, name = tempfile.mkstemp(
-                    dir=path.parent, prefix=f".{path.name}{_TEMP_TAG}{os.getpid()}.old."
-                )
-                os.close(fd)
-                os.replace(path, name)
-                backups[path] = Path(name)
-        done: list[Path] = []
-        try:
-            for path in paths:
-                os.replace(temps[path], path)
-                done.append(path)
-        except BaseException:
-            for path in done:
-                with contextlib.suppress(OSError):
-                    path.unlink()
-            for path, backup in backups.items():
-                with contextlib.suppress(OSError):
-                    os.replace(backup, path)
-            backups.clear()
-            raise
+        commit(temps)
     finally:
-        for temp in [*temps.values(), *backups.values()]:
+        for temp in temps.values():
             with contextlib.suppress(FileNotFoundError):
                 temp.unlink()
 
@@ -122,6 +77,20 @@ def _check_output(path: Path, suffix: str | None, option: str) -> None:
         raise RolloutInputError(f"directory {str(parent)!r} is not writable", option)
     if path.is_dir():
         raise RolloutInputError(f"{str(path)!r} is a directory", option)
+    if path.exists() and not _may_replace(path):
+        raise RolloutInputError(
+            f"{str(path)!r} belongs to another user in a sticky directory: it cannot be replaced", option
+        )
+
+
+def _may_replace(path: Path) -> bool:
+    """Whether this process may rename another file onto ``path`` (and ``path`` away): not
+    where the directory is sticky and neither it nor the file is ours (root may)."""
+    euid = os.geteuid() if hasattr(os, "geteuid") else 0
+    parent = path.parent.stat()
+    if euid == 0 or not parent.st_mode & stat.S_ISVTX:
+        return True
+    return euid in (parent.st_uid, path.stat().st_uid)
 
 
 def write_rollouts(

@@ -29,7 +29,6 @@ from __future__ import annotations
 import io
 import itertools
 import json
-import math
 import warnings
 import zipfile
 from collections.abc import Mapping
@@ -40,6 +39,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from bikesim.inputfiles import InputFileError, read_small_text
 from bikesim.rollout.errors import RolloutInputError
 
 if TYPE_CHECKING:
@@ -51,6 +51,11 @@ FloatArray = NDArray[np.float64]
 POLICY_FORMAT = "bikesim-policy/1"
 #: The algorithms whose deterministic action is the ``MlpPolicy`` actor :func:`read_actor` reads.
 ACTOR_ALGORITHMS = ("PPO", "A2C")
+#: Largest magnitude of a number in a policy's normalization or action bounds (the envs' largest
+#: observation bound is 1e4, their largest action 50 N m).
+MAX_POLICY_VALUE = 1e6
+#: ``env_kwargs`` a policy's JSON may not set: rendering is the rollout's choice (``--video``).
+POLICY_ENV_KWARGS_REFUSED = ("render_mode",)
 
 
 def metadata_path(path: str | Path) -> Path:
@@ -220,10 +225,17 @@ def save_policy(path: str | Path, model: Any, metadata: Mapping[str, Any]) -> Pa
     return path
 
 
-def _vector(meta: Mapping[str, Any], key: str, n: int, where: str) -> FloatArray:
-    value = np.asarray(meta.get(key), dtype=np.float64)
-    if value.shape != (n,) or not np.all(np.isfinite(value)):
-        raise RolloutInputError(f"{where}: {key} must be {n} finite numbers", "policy")
+def _vector(
+    meta: Mapping[str, Any], key: str, n: int, where: str, bound: float = MAX_POLICY_VALUE
+) -> FloatArray:
+    try:
+        value = np.asarray(meta.get(key), dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        value = np.full(0, np.nan)
+    if value.shape != (n,) or not np.all(np.isfinite(value)) or not np.all(np.abs(value) <= bound):
+        raise RolloutInputError(
+            f"{where}: {key} must be {n} finite numbers of magnitude <= {bound:g}", "policy"
+        )
     return value
 
 
@@ -234,20 +246,37 @@ def _metadata(path: Path) -> dict[str, Any]:
         raise RolloutInputError(
             f"a trained policy must be an existing .zip file, got {str(path)!r}", "policy"
         )
-    try:
-        meta = json.loads(meta_file.read_text())
-    except FileNotFoundError:
+    if not meta_file.exists():
         raise RolloutInputError(
             f"{str(path)!r} has no {where} beside it (env and observation normalization)", "policy"
-        ) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        )
+    try:
+        meta = json.loads(read_small_text(meta_file, "a policy's JSON"))
+    except InputFileError as exc:
+        raise RolloutInputError(str(exc), "policy") from None
+    except json.JSONDecodeError as exc:
         raise RolloutInputError(f"{where} is not readable JSON: {exc}", "policy") from None
+    except (RecursionError, ValueError) as exc:  # nested too deeply; too many digits
+        raise RolloutInputError(f"{where} is not a policy's JSON: {type(exc).__name__}", "policy") from None
     if not isinstance(meta, dict) or meta.get("format") != POLICY_FORMAT:
         raise RolloutInputError(f"{where}: format must be {POLICY_FORMAT!r}", "policy")
     env_id, env_kwargs = meta.get("env_id"), meta.get("env_kwargs")
     if not isinstance(env_id, str) or not isinstance(env_kwargs, dict):
         raise RolloutInputError(f"{where}: env_id must be a string and env_kwargs a table", "policy")
+    for key in POLICY_ENV_KWARGS_REFUSED:
+        if key in env_kwargs:
+            raise RolloutInputError(
+                f"{where}: env_kwargs: {key} is not a setting of the policy (a rollout renders with --video)",
+                "policy",
+            )
     return meta
+
+
+def _variance(norm: Mapping[str, Any], n: int, where: str) -> FloatArray:
+    var = _vector(norm, "var", n, where)
+    if np.any(var < 0):
+        raise RolloutInputError(f"{where}: var must be >= 0 (a variance), got {float(var.min())!r}", "policy")
+    return var
 
 
 def trained_env(path: str | Path) -> tuple[str, dict[str, Any]]:
@@ -277,19 +306,27 @@ def load_policy(path: str | Path) -> TrainedPolicy:
     if not isinstance(norm, dict):
         raise RolloutInputError(f"{where}: observation_normalization must be a table", "policy")
     epsilon, clip = norm.get("epsilon"), norm.get("clip")
-    if not all(isinstance(x, int | float) and math.isfinite(x) and x > 0 for x in (epsilon, clip)):
-        raise RolloutInputError(f"{where}: epsilon and clip must be positive numbers", "policy")
+    if not all(
+        isinstance(x, int | float) and not isinstance(x, bool) and 0 < x <= MAX_POLICY_VALUE  # NaN fails too
+        for x in (epsilon, clip)
+    ):
+        raise RolloutInputError(
+            f"{where}: epsilon and clip must be positive numbers <= {MAX_POLICY_VALUE:g}", "policy"
+        )
+    low, high = _vector(meta, "action_low", n_act, where), _vector(meta, "action_high", n_act, where)
+    if not np.all(low < high):
+        raise RolloutInputError(f"{where}: action_low must be below action_high in every entry", "policy")
     return TrainedPolicy(
         path=path,
         env_id=meta["env_id"],
         env_kwargs=dict(meta["env_kwargs"]),
         algorithm=algorithm,
         obs_mean=_vector(norm, "mean", n_obs, where),
-        obs_var=_vector(norm, "var", n_obs, where),
+        obs_var=_variance(norm, n_obs, where),
         epsilon=float(epsilon),  # type: ignore[arg-type]
         clip_obs=float(clip),  # type: ignore[arg-type]
-        action_low=_vector(meta, "action_low", n_act, where),
-        action_high=_vector(meta, "action_high", n_act, where),
+        action_low=low,
+        action_high=high,
         training=dict(meta.get("training") or {}),
         actor=actor,
     )

@@ -17,6 +17,23 @@ import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+#: Most timesteps per native ``mj_step`` call (≈ 0.1–0.5 s of wall time at 5–25 µs a step).
+STEP_SLICE = 20_000
+
+
+def _no_log_file() -> None:
+    """MuJoCo appends each warning to ``MUJOCO_LOG.TXT`` in the working directory, besides
+    printing it; bikesim reports the warnings itself (:class:`SimulationDiverged` names them),
+    and a library writes no file its user did not ask for, so the file log is turned off (the
+    console message stays)."""
+    config = getattr(mujoco, "MjLogConfig", None)
+    if config is not None:
+        current = config.get()
+        current.logto_file = False
+        config.set(current)
+
+
+_no_log_file()
 
 
 class SimulationDiverged(RuntimeError):
@@ -75,11 +92,21 @@ class Physics:
         return float(self.data.time)
 
     def step(self, nstep: int = 1) -> None:
-        """Advance ``nstep`` timesteps with the current controls.
+        """Advance ``nstep`` timesteps with the current controls, in native calls of at most
+        :data:`STEP_SLICE` steps (the trajectory is the same bit for bit) so that Ctrl-C and
+        SIGTERM, which Python handles only between calls, land within a fraction of a second.
 
         Raises :class:`SimulationDiverged` on a non-finite state or a MuJoCo warning.
         """
-        mujoco.mj_step(self.model, self.data, nstep)
+        m, d = self.model, self.data
+        while nstep > STEP_SLICE:
+            mujoco.mj_step(m, d, STEP_SLICE)
+            nstep -= STEP_SLICE
+            self._check()
+        mujoco.mj_step(m, d, nstep)
+        self._check()
+
+    def _check(self) -> None:
         self._stale = True
         q, v = self._qpos, self._qvel
         if self._warnings.any() or not math.isfinite(q @ q + v @ v):  # the common case is fast

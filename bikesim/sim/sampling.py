@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from bikesim.parameters import ParameterError
+from bikesim.sim.physics import SimulationDiverged
 from bikesim.states import UprightState
 
 if TYPE_CHECKING:
@@ -26,6 +27,17 @@ FloatArray = NDArray[np.float64]
 #: An interval may miss a whole number of timesteps (or of control periods) by this
 #: fraction of itself (round-off).
 INTERVAL_TOL = 1e-9
+#: The rise of the energy, as a fraction of the start's (at least 1 J), past which an unforced
+#: run has diverged while only the tyres touch the floor: the exact mode conserves it to ~1e-13
+#: of it, the fast mode's tyre contacts only dissipate (the largest rise seen over the three
+#: preset sets, 0.5–10 m/s: 1e-7 of it).
+ENERGY_RISE_TOL = 1e-4
+#: The same once the bicycle has fallen — a frame, fork or rider geom on the floor, or the lean
+#: past :data:`FALLEN_LEAN` (a run on with ``fall_lean=None``): impacts on the floor and on the
+#: steer stops, soft in MuJoCo, gained up to 1.3e-3 of it at a 10 ms step.
+ENERGY_RISE_TOL_GROUNDED = 1e-2
+#: The lean [rad] past which a run counts as fallen for :data:`ENERGY_RISE_TOL_GROUNDED`.
+FALLEN_LEAN = math.pi / 4
 
 
 def steps_per(interval: float, unit: float, name: str, unit_name: str = "timestep") -> int:
@@ -84,12 +96,16 @@ def sample_run(
     Mirrors :meth:`bikesim.reference.simulate.ReferenceSimulator.run`: samples at
     t = 0, sample, …, n × sample with n = ⌊duration / sample⌋ (a duration a hair short of
     one more sample counts it), lean, steer, yaw, speed and energy at each, and the run
-    stops at the first sample with |lean| ≥ ``fall_lean`` [rad] (``None``: never).
+    stops at the first sample with |lean| ≥ ``fall_lean`` [rad] or a frame, fork or rider
+    geom on the ground (``None``: never).
     ``sample`` must be a multiple of the timestep.  ``control(sim, t)`` is called at the
     start of every ``period`` s (default: every sample; a multiple of the timestep that
     divides ``sample``) and sets the controls, which are held over the period;
     ``measure`` adds named quantities to the samples (:attr:`SimulationRun.measured`).
-    Raises :class:`~bikesim.sim.physics.SimulationDiverged` if the simulation diverges.
+    Raises :class:`~bikesim.sim.physics.SimulationDiverged` if the simulation diverges, or
+    if with no ``control`` and nothing else acting (:meth:`Simulation.unforced`) its energy
+    rises by more than :data:`ENERGY_RISE_TOL` of the start's (:data:`ENERGY_RISE_TOL_GROUNDED`
+    once it has fallen): energy from nowhere.
     """
     if initial is not None:
         sim.set_upright(initial)
@@ -104,6 +120,7 @@ def sample_run(
     rows: list[tuple[float, ...]] = []
     measured: dict[str, list[object]] = {name: [] for name in extra}
     stopped, stopped_at = None, None
+    grounded = False
     k_control = 0
     for k in range(n + 1):
         if k > 0:
@@ -116,8 +133,20 @@ def sample_run(
         rows.append((lean, sim.steer(), sim.yaw_roll_pitch()[0], sim.forward_speed(), sim.energy()))
         for name, quantity in extra.items():
             measured[name].append(quantity(sim))
+        on_ground = sim.frame_on_ground()
+        grounded = grounded or on_ground or abs(lean) >= FALLEN_LEAN
+        energy, start = rows[-1][4], rows[0][4]
+        tol = ENERGY_RISE_TOL_GROUNDED if grounded else ENERGY_RISE_TOL
+        if control is None and energy > start + tol * max(1.0, abs(start)) and sim.unforced():
+            raise SimulationDiverged(
+                f"simulation diverged: the energy rose from {start:.6g} J to {energy:.6g} J by t = "
+                f"{grid[k]:.6g} s with nothing acting on the bicycle"
+            )
         if fall_lean is not None and abs(lean) >= fall_lean:
             stopped = f"lean reached {math.degrees(fall_lean):g} deg at t = {grid[k]:.6g} s"
+        elif fall_lean is not None and on_ground:
+            stopped = f"the frame, fork or rider touched the ground at t = {grid[k]:.6g} s"
+        if stopped is not None:
             stopped_at = sim.time
             break
     lean_s, steer_s, yaw_s, speed_s, energy_s = (np.array(column) for column in zip(*rows, strict=True))

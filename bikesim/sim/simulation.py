@@ -26,6 +26,7 @@ from bikesim.conventions import (
     yaw_roll_pitch_rates,
 )
 from bikesim.model import ModelOptions, build_scene_spec, names
+from bikesim.model.bicycle import FRAME_CONTYPE
 from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters
 from bikesim.sim.modes import DEFAULT_MODE, check_mode
 from bikesim.sim.native import (
@@ -110,7 +111,8 @@ class Simulation(Physics):
             spec = build_scene_spec(params, self.options)
         connects = [e for e in spec.equalities if e.type == mujoco.mjtEq.mjEQ_CONNECT]
         limited = limited_joints(spec)
-        self._native = mode == "exact" or any(n.name == SERVO_NUMERIC for n in spec.numerics)
+        self._servo = any(n.name == SERVO_NUMERIC for n in spec.numerics)
+        self._native = mode == "exact" or self._servo
         """Whether the native callback acts on this model (exact mode, mechanism servo)."""
         if self._native:
             spec.nuserdata = max(spec.nuserdata, USERDATA)
@@ -127,6 +129,7 @@ class Simulation(Physics):
         self._front_v = int(m.jnt_dofadr[m.joint(names.FRONT_WHEEL_JOINT).id])
         self._rear_frame = m.body(names.REAR_FRAME).id
         self._rear_wheel_body = m.body(names.REAR_WHEEL).id
+        self._frame_geoms = (m.geom_contype & FRAME_CONTYPE) != 0
         self._tyre_geoms = {
             m.geom(g).id: int(m.geom(g).bodyid[0]) for g in (names.REAR_TYRE, names.FRONT_TYRE)
         }
@@ -360,6 +363,18 @@ class Simulation(Physics):
         mujoco.mj_energyVel(self.model, self.data)
         potential, kinetic = self._energy.tolist()
         return potential + kinetic
+
+    def unforced(self) -> bool:
+        """Whether nothing does work on the bicycle now — no control, no push, no mechanism
+        servo — so that its energy may only stay (exact mode) or fall (the fast mode's contacts)."""
+        return not (self._servo or self.data.ctrl.any() or self.data.xfrc_applied.any())
+
+    def frame_on_ground(self) -> bool:
+        """Whether a frame, fork, rider (or mechanism) geom touches the floor — they collide
+        with it and nothing else; the tyres roll on it through their own pairs or constraints."""
+        self._sync()
+        d = self.data
+        return d.ncon > 0 and bool(np.any(self._frame_geoms[d.contact.geom[: d.ncon]]))
 
     def contact_points(self) -> FloatArray:
         """The knife-edge contact points, the lowest points of the rims (rear, front) [m],

@@ -195,3 +195,48 @@ def test_obs_bounds_of_the_envs_document_the_ranges() -> None:
     with pytest.raises(ValueError, match=r"reset_noise_scale: must be a number in \[0, 10\]"):
         gym.make("bikesim/Bicycle-v0", reset_noise_scale=1e9)
     assert np.isfinite(gym.make("bikesim/Bicycle-v0", target_speed=100.0).reset(seed=0)[0]).all()
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragments"),
+    [
+        (["table", "--params", "benchmark", "--speeds", ",".join(["5"] * 501)],
+         ("argument --speeds: at most 500 values when each is two MuJoCo linearizations, got 501",)),
+        (["eig", "--params", "benchmark", "--source", "mujoco", "--speeds", "0,0.01,..,5.01"],
+         ("argument --speeds: at most 500 values", "got 502")),
+        (["equilibria", "--params", "benchmark", "--speed", "5", "--lean", ",".join(["5"] * 501)],
+         ("argument --lean: at most 500 values when each is a steady turn solved",)),
+        (["table", "--params", "benchmark", "--speeds", "0:10:1"],
+         ("is not a number; write e.g. 0,0.5,1 or 0,0.5,..,10",)),
+    ],
+)  # fmt: skip
+def test_lists_solved_point_by_point_are_bounded(capsys: pytest.CaptureFixture[str], argv, fragments) -> None:
+    _exit_2_with(capsys, argv, *fragments)
+
+
+def test_a_bicycle_that_would_lift_a_wheel_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = _benchmark_toml(tmp_path, "behind.toml", ("xB = 0.3", "xB = -0.5"))
+    for command in (["equilibria", "--speed", "5", "--lean", "0"], ["linear"], ["simulate", "--speed", "5"]):
+        _exit_2_with(
+            capsys, [*command, "--params", path], "must lie between the rear and front contacts", "-344.696 N"
+        )
+
+
+def test_sigterm_lands_within_a_second_in_a_long_native_run() -> None:
+    """One sample of an hour is 14.4 million MuJoCo steps; in one native call SIGTERM waited
+    for all of them (over 120 s).  Stepped in slices, it lands at the next slice."""
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "bikesim", "simulate", "--params", "benchmark", "--source", "mujoco",
+         "--speed", "5", "--duration", "3600", "--sample", "3600"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, text=True,
+    )  # fmt: skip
+    time.sleep(6.0)  # imported, built, and well inside the hour's stepping
+    assert proc.poll() is None
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, err[-2000:]
+    assert time.monotonic() - sent < 5.0  # a slice is ≈ 0.1 s; the margin is for a loaded machine

@@ -647,7 +647,7 @@ BAD_INPUT: list[tuple[list[str], str]] = [
     (["eig", "--params", "benchmark", "--source", "reference", "--speeds", "nan"], "--speeds"),
     (["eig", "--params", "benchmark", "--source", "reference", "--speeds", ""], "--speeds"),
     (["eig", "--params", "benchmark", "--source", "reference"], "--speeds"),
-    (["eig", "--params", "benchmark", "--speeds", "1"], "--source"),
+    (["eig", "--params", "benchmark", "--mode", "exact", "--speeds", "1"], "--mode"),  # reference by default
     (["eig", "--params", "benchmark", "--source", "mujoco", "--mode", "slow", "--speeds", "1"], "--mode"),
     (
         ["eig", "--params", "benchmark", "--source", "mujoco", "--method", "euler", "--speeds", "1"],
@@ -655,7 +655,7 @@ BAD_INPUT: list[tuple[list[str], str]] = [
     ),
     (["eig", "--params", "benchmark", "--source", "reference", "--mode", "exact", "--speeds", "1"], "--mode"),
     (["critical-speeds", "--params", "benchmark", "--source", "reference", "--method", "step"], "--method"),
-    (["critical-speeds", "--params", "benchmark"], "--source"),
+    (["critical-speeds", "--params", "benchmark", "--method", "step"], "--method"),  # reference by default
     (["table", "--params", "benchmark", "--speeds", "1,-2"], "--speeds"),
     (["table", "--params", "benchmark", "--source", "reference"], "--source"),
     (["nosuchcommand"], "nosuchcommand"),

@@ -146,3 +146,33 @@ def test_fuzzed_numeric_options(
             assert option in line or "argument" in line, line
         elif value in ("nan", "inf", "-inf", "1e400", "1e9"):
             pytest.fail(f"{command} {option}={value} was accepted (status {status})")
+
+
+def test_fuzzed_policy_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Entries of a trained policy's JSON replaced by malformed values: ``rollout --policy`` ends
+    in exit 0 (valid after all) or one line, exit 2, naming ``--policy`` — never a traceback."""
+    pytest.importorskip("torch")
+    rng = np.random.default_rng(23)
+    for i in range(24):
+        keys = _SCRIPT.POLICY_KEYS[int(rng.integers(len(_SCRIPT.POLICY_KEYS)))]
+        value = _SCRIPT.GARBAGE[int(rng.integers(len(_SCRIPT.GARBAGE)))]
+        path = _SCRIPT.policy_case(tmp_path, i, keys, value)
+        argv = ["rollout", "--policy", str(path), "--steps", "2", "--out", str(tmp_path / f"o{i}.npz")]
+        status, line = _outcome(capsys, argv)
+        assert status in (0, 2), (keys, value, line)
+        if status == 2:
+            assert line.startswith("bikesim: error: argument --policy: "), (keys, value, line)
+
+
+@pytest.mark.parametrize("env_id", ["bikesim/Bicycle-v0", "bikesim/UnmannedBicycle-v1"])
+def test_fuzzed_env_arguments(env_id: str) -> None:
+    """Constructor arguments given malformed values: accepted, or a ``ValueError`` whose message
+    starts with the argument's name (gymnasium's own ``render_mode`` and ``max_episode_steps``
+    handling aside); ``scripts/reliability.py`` counts every case."""
+    rng = np.random.default_rng(7)
+    keys = _SCRIPT.env_arguments(env_id)
+    for _ in range(30):
+        key = keys[int(rng.integers(len(keys)))]
+        value = _SCRIPT.ENV_VALUES[int(rng.integers(len(_SCRIPT.ENV_VALUES)))]
+        result = _SCRIPT.env_kwarg_outcome(env_id, key, value)
+        assert not result.startswith("bad"), (key, value, result)

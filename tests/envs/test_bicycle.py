@@ -109,7 +109,7 @@ def test_non_finite_action_is_an_error_and_range_is_clipped() -> None:
 
 
 def test_bad_options_fail_at_construction(tmp_path) -> None:
-    with pytest.raises(TypeError, match="wheels"):
+    with pytest.raises(ValueError, match="^wheels: not an argument of BicycleEnv"):
         gym.make(ENV_ID, wheels=3)
     with pytest.raises(ValueError, match="^task: must be one of"):
         gym.make(ENV_ID, task="slalom")
@@ -147,7 +147,7 @@ def test_a_slow_bicycle_falls_and_terminates() -> None:
         steps += 1
     assert terminated and steps < 400
     fallen_over = abs(info["lean"]) > math.pi / 4
-    assert fallen_over or env.unwrapped._touches_ground()
+    assert fallen_over or env.unwrapped.sim.frame_on_ground()
 
 
 def test_self_stable_bicycle_runs_to_the_time_limit() -> None:

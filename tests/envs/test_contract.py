@@ -78,3 +78,44 @@ def test_a_hundred_thousand_random_steps_keep_the_contract(env_id: str, mode: st
     assert result.falls > 100
     assert max(result.largest_ratio.values()) <= 1.0
     assert np.isfinite(list(result.largest_ratio.values())).all()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        (
+            {"bogus": 1, "zz": 2},
+            r"^bogus: not an argument of \w+ \(unknown: bogus, zz\); the arguments are .*frame_skip",
+        ),
+        ({"reward_weights": 5}, r"^reward_weights: must be None, a RewardWeights or a dict"),
+        (
+            {"frame_skip": 10**9},
+            r"^frame_skip: must be an integer in \[1, 200\] \(a control period of at most 1 s",
+        ),
+        ({"frame_skip": 0}, r"^frame_skip: must be an integer"),
+        ({"frame_skip": True}, r"^frame_skip: must be an integer"),
+        ({"timestep": 1e-300}, r"^timestep: must be in \[1e-06, 0.1\] s"),
+    ],
+)
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_bad_constructor_arguments_name_the_argument(env_id: str, kwargs, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        gym.make(env_id, **kwargs)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_stepping_on_past_a_fall_keeps_observations_in_the_space(env_id: str) -> None:
+    """Without a reset after a fall, full pedal drives the speed past its ±200 m/s bound: the
+    observation is clipped to the space and every such step is terminated."""
+    env = gym.make(env_id, max_episode_steps=-1).unwrapped
+    env.reset(seed=0)
+    box = env.observation_space
+    action = env.action_space.high.copy()
+    outside = 0
+    for _ in range(3000):
+        obs, _, terminated, _, info = env.step(action)
+        assert box.contains(obs)
+        if info["speed"] > box.high[4]:
+            outside += 1
+            assert terminated
+    assert outside > 0, "the run never left the space: the test would not test the clipping"

@@ -166,3 +166,52 @@ def test_without_the_rl_extra_the_error_says_how_to_install_it(monkeypatch: pyte
     monkeypatch.setattr(builtins, "__import__", no_torch)
     with pytest.raises(RolloutInputError, match=r"needs the rl extra \(pip install 'bikesim\[rl\]'\)"):
         load_policy(SHIPPED)
+
+
+def _policy_with(tmp_path: Path, change) -> Path:
+    zip_path = tmp_path / "p.zip"
+    shutil.copy(SHIPPED, zip_path)
+    meta = json.loads(metadata_path(SHIPPED).read_text())
+    text = change(meta)
+    metadata_path(zip_path).write_text(text if isinstance(text, str) else json.dumps(meta))
+    return zip_path
+
+
+@pytest.mark.parametrize(
+    ("change", "fragment"),
+    [
+        (lambda m: m["observation_normalization"]["var"].__setitem__(0, -1.0), "var must be >= 0"),
+        (lambda m: m.update(action_low=[-1e308, -1e308]), "action_low must be 2 finite numbers of magnitude"),
+        (lambda m: m.update(action_low=m["action_high"]), "action_low must be below action_high"),
+        (lambda m: m["observation_normalization"].update(clip=1e300), "epsilon and clip must be positive"),
+        (lambda m: m["observation_normalization"].update(epsilon=10**30), "epsilon and clip must be"),
+        (lambda m: "[" * 100_000 + "]" * 100_000, "is not a policy's JSON: RecursionError"),
+        (lambda m: m["env_kwargs"].update(render_mode="human"), "render_mode is not a setting of the policy"),
+        (lambda m: m["env_kwargs"].update(bogus=1), "the env_kwargs of"),
+        (lambda m: m["env_kwargs"].update(frame_skip=10**9), "frame_skip: must be an integer in [1, 4000]"),
+        (lambda m: m["env_kwargs"].update(reward_weights=5), "reward_weights: must be None"),
+    ],
+)
+def test_a_bad_policy_json_is_one_line_and_exit_2(tmp_path: Path, capsys, change, fragment: str) -> None:
+    pytest.importorskip("torch")
+    path = _policy_with(tmp_path, change)
+    out = tmp_path / "x.npz"
+    assert main(["rollout", "--policy", str(path), "--steps", "10", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("bikesim: error: argument --policy: "), err
+    assert fragment in err[0], err[0]
+    assert not out.exists()
+
+
+def test_a_policy_json_must_be_a_small_regular_file(tmp_path: Path) -> None:
+    import os
+
+    zip_path = tmp_path / "p.zip"
+    shutil.copy(SHIPPED, zip_path)
+    os.mkfifo(metadata_path(zip_path))  # would block a plain open() for ever
+    with pytest.raises(RolloutInputError, match="must be a regular file"):
+        trained_env(zip_path)
+    metadata_path(zip_path).unlink()
+    metadata_path(zip_path).write_text(" " * (2 << 20))
+    with pytest.raises(RolloutInputError, match="larger than 1048576 bytes"):
+        trained_env(zip_path)

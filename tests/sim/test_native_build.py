@@ -3,6 +3,7 @@ command and what the compiler said; a corrupt cached library is rebuilt."""
 
 from __future__ import annotations
 
+import hashlib
 import shutil
 from pathlib import Path
 
@@ -56,3 +57,32 @@ def test_corrupt_cached_library_is_rebuilt(tmp_path: Path, monkeypatch: pytest.M
     callback = build.native_callback.__wrapped__()  # uncached: load, fail, rebuild, load
     assert callback is not None
     assert path.read_bytes()[:4] == b"\x7fELF" or path.stat().st_size > 1000
+
+
+@needs_cc
+@pytest.mark.parametrize("damage", ["truncated", "zeroed", "another library"])
+def test_a_cached_library_that_is_not_the_one_built_is_never_loaded(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, damage: str
+) -> None:
+    """Loading a truncated file ended the process with SIGBUS, a zeroed one with SIGSEGV, and
+    another valid library gave an AttributeError: each is now rebuilt before it is loaded."""
+    import subprocess
+
+    monkeypatch.setenv("BIKESIM_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("CC", raising=False)
+    path = build.library_path()
+    good = path.read_bytes()
+    assert build.digest_path(path).read_text().strip() == hashlib.sha256(good).hexdigest()
+    if damage == "truncated":
+        path.write_bytes(good[: len(good) // 2])
+    elif damage == "zeroed":
+        path.write_bytes(bytes(len(good)))
+    else:
+        source = tmp_path / "other.c"
+        source.write_text("int other(void) { return 1; }\n")
+        cc = shutil.which("cc") or shutil.which("gcc")
+        assert cc is not None
+        subprocess.run([cc, "-shared", "-fPIC", str(source), "-o", str(path)], check=True)
+    assert build.library_path() == path
+    assert path.read_bytes() == good  # rebuilt before anything loaded it
+    assert build.native_callback.__wrapped__() is not None

@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from bikesim.model import names
+from bikesim.model import ModelOptions, build_scene_spec, names
 from bikesim.parameters import BENCHMARK, ParameterError
 from bikesim.reference.simulate import ReferenceSimulator
-from bikesim.sim import Simulation, SimulationRun, UprightState
+from bikesim.sim import Simulation, SimulationDiverged, SimulationRun, UprightState
 
 FIG4 = UprightState(speed=4.6, lean_rate=0.5)
 FALL = UprightState(speed=3.0, lean_rate=0.5)
@@ -103,3 +104,38 @@ def test_runs_are_bit_identical(exact: Simulation) -> None:
 def test_bad_intervals_name_the_field(exact: Simulation, kwargs: dict[str, float], message: str) -> None:
     with pytest.raises(ParameterError, match=message):
         exact.run(FIG4, 0.1, **kwargs)  # type: ignore[arg-type]
+
+
+def test_a_centre_of_mass_a_nanometre_above_the_ground_still_equals_the_reference() -> None:
+    """zB = −1 nm: the rider's ellipsoid (fixed at 0.4 m half-height, it used to reach into the
+    floor and push the bicycle up: 1238 J to 3048 J in 0.25 s) is shrunk out of the floor's way."""
+    low = dataclasses.replace(BENCHMARK, zB=-1e-9)
+    run = Simulation(low, mode="exact").run(FIG4, 1.0, 0.01)
+    ref = ReferenceSimulator(low).run(FIG4, 1.0, sample=0.01)
+    assert run.stopped is None and len(run.t) == len(ref.t) == 101
+    assert np.max(np.abs(run.lean - ref.lean)) < 1e-8
+    assert np.max(np.abs(run.energy - run.energy[0])) < 1e-9 * run.energy[0]
+
+
+def _with_rider(mode: str, size: list[float]) -> Simulation:
+    """The benchmark bicycle with the rider's ellipsoid (it collides with the floor) resized."""
+    spec = build_scene_spec(BENCHMARK, ModelOptions.for_timestep(0.00025))
+    spec.geom("rider").size = size
+    return Simulation(BENCHMARK, mode=mode, options=ModelOptions.for_timestep(0.00025), spec=spec)
+
+
+def test_energy_from_nowhere_is_reported_as_a_divergence() -> None:
+    """A frame geom sunk into the floor pushes the bicycle up with nothing acting on it."""
+    sim = _with_rider("exact", [0.2, 0.2, 1.2])  # reaches 0.3 m below the ground
+    assert sim.run(FIG4, 1.0, 0.01).stopped == "the frame, fork or rider touched the ground at t = 0 s"
+    with pytest.raises(
+        SimulationDiverged, match=r"energy rose from 1837.03 J to .* J by t = 0.01 s with nothing"
+    ):
+        sim.run(FIG4, 1.0, 0.01, fall_lean=None)
+
+
+def test_the_frame_on_the_ground_stops_a_run() -> None:
+    sim = _with_rider("fast", [0.2, 1.0, 0.5])  # wide: meets the floor at ~37 deg
+    run = sim.run(FALL, 5.0, 0.01)  # falls to the right: the rider's ellipsoid meets the floor first
+    assert run.stopped is not None and run.stopped.startswith("the frame, fork or rider touched the ground")
+    assert np.max(np.abs(run.lean)) < math.radians(45.0)

@@ -122,6 +122,16 @@ def test_divergence_is_reported(mode: str) -> None:
         sim.step()
 
 
+def test_a_mujoco_warning_writes_no_log_file(tmp_path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    sim = Simulation(mode="fast")
+    sim.set_upright(UprightState(speed=5.0))
+    sim.data.qvel[0] = 1e300  # MuJoCo warns: huge value in QVEL
+    with pytest.raises(SimulationDiverged, match="MuJoCo warnings: mjWARN_BADQ"):
+        sim.step()
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_bad_mode_is_a_clear_error() -> None:
     with pytest.raises(ParameterError, match="^mode: must be one of fast, exact"):
         Simulation(mode="knife")

@@ -111,6 +111,25 @@ def _target() -> Path:
     return _cache_dir() / f"callback-{key}{sysconfig.get_config_var('SHLIB_SUFFIX') or '.so'}"
 
 
+def digest_path(target: Path) -> Path:
+    """The file beside a cached library holding the SHA-256 of its bytes as built."""
+    return target.with_name(target.name + ".sha256")
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _verified(target: Path) -> bool:
+    """Whether ``target`` is exactly the library this process's build wrote (its digest file
+    matches): a truncated, zeroed or replaced file is never loaded — loading one can end the
+    process with SIGBUS or SIGSEGV, or load another library's code."""
+    try:
+        return digest_path(target).read_text().strip() == _sha256(target)
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
 def _compile(target: Path) -> None:
     """Compile ``callback.c`` into ``target`` (atomically); failures name their stage."""
     lib = _mujoco_library()
@@ -148,26 +167,32 @@ def _compile(target: Path) -> None:
             raise NativeBuildError(
                 f"compile: `{command}` exited with status {result.returncode}; it said: {said}"
             )
-        os.replace(out, target)  # atomic: concurrent builders never see a partial file
+        digest = Path(tmp) / digest_path(target).name
+        digest.write_text(_sha256(out) + "\n")
+        # Atomic: concurrent builders never see a partial file; one that reads the library of one
+        # build beside the digest of another only rebuilds.
+        os.replace(out, target)
+        os.replace(digest, digest_path(target))
 
 
 def library_path() -> Path:
-    """Path of the compiled callback library, building it if it is not cached."""
+    """Path of the compiled callback library, building it if it is not cached or if the cached
+    file is not the one built (its SHA-256 against the digest written with it)."""
     target = _target()
-    if not target.exists():
+    if not _verified(target):
         _compile(target)
     return target
 
 
 @cache
 def native_callback() -> Any:
-    """The C ``mjcb_control`` function (loaded once per process).  A cached library that does
-    not load (corrupt, truncated, built for another platform) is rebuilt once; failures name
-    their stage (cache, compile or load)."""
+    """The C ``mjcb_control`` function (loaded once per process).  A cached library that is not
+    the one built (truncated, zeroed, replaced: :func:`library_path` checks its digest) or
+    does not load is rebuilt once; failures name their stage (cache, compile or load)."""
     path = library_path()
     try:
         lib = ctypes.CDLL(str(path))
-    except OSError:
+    except OSError:  # verified, yet it does not load (e.g. built for another platform)
         try:
             path.unlink()
         except OSError as exc:
@@ -182,7 +207,12 @@ def native_callback() -> Any:
             raise NativeBuildError(
                 f"load: the freshly built native callback {str(path)!r} does not load: {exc}"
             ) from None
-    return getattr(lib, CALLBACK)
+    try:
+        return getattr(lib, CALLBACK)
+    except AttributeError:
+        raise NativeBuildError(
+            f"load: the native callback {str(path)!r} has no function {CALLBACK}"
+        ) from None
 
 
 def install_native_callback() -> None:
