@@ -177,3 +177,16 @@ def test_every_shipped_bicycle_equals_bicycleparameters(path: Path) -> None:
         assert (mine_v is None) == (their_v is None)
         if mine_v is not None:
             assert mine_v == pytest.approx(their_v, rel=1e-9)
+
+
+def test_an_uncertainty_too_large_to_propagate_names_itself(tmp_path: Path) -> None:
+    bicycle = _write_bicycle(tmp_path)
+    path = bicycle / "Parameters" / "SampleBenchmark.txt"
+    text = path.read_text().splitlines()
+    path.write_text(
+        "\n".join(f"IBxx = {CRESCENDO.IBxx!r}+/-1e300" if t.startswith("IBxx") else t for t in text)
+    )
+    with pytest.raises(
+        ParameterError, match=r"^IBxx: its uncertainty 1e\+300 in .* is too large to propagate"
+    ):
+        critical_speed_uncertainty(read_benchmark_file(bicycle))

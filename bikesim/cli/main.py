@@ -129,10 +129,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The longest message printed [characters]: a value quoted whole (a number of ten million
+#: digits) would make a line of megabytes; the middle is cut.
+MAX_MESSAGE = 2000
+
+
 def _one_line(message: str) -> str:
-    """A message on one line: its non-blank lines joined by ' | '."""
+    """A message on one line: its non-blank lines joined by ' | ', at most :data:`MAX_MESSAGE`
+    characters (the middle cut)."""
     lines = [line.strip() for line in str(message).splitlines() if line.strip()]
-    return " | ".join(lines) if lines else "unknown error"
+    text = " | ".join(lines) if lines else "unknown error"
+    if len(text) > MAX_MESSAGE:
+        half = MAX_MESSAGE // 2
+        text = f"{text[:half]} …[{len(text) - 2 * half} characters cut]… {text[-half:]}"
+    return text
 
 
 def _fail(message: str, status: int) -> int:

@@ -19,7 +19,7 @@ import numpy as np
 
 from bikesim.inertia import TriangleInequalityWarning
 from bikesim.measured import MeasuredParameters
-from bikesim.parameters import WhippleParameters
+from bikesim.parameters import ParameterError, WhippleParameters
 from bikesim.reference.linear import critical_speeds, eigenvalues
 
 
@@ -64,8 +64,14 @@ def critical_speed_uncertainty(measured: MeasuredParameters) -> CriticalSpeedUnc
                 continue
             h = sigma / 100.0
             base = getattr(p, name)
-            plus = dataclasses.replace(p, **{name: base + h})
-            minus = dataclasses.replace(p, **{name: base - h})
+            try:
+                plus = dataclasses.replace(p, **{name: base + h})
+                minus = dataclasses.replace(p, **{name: base - h})
+            except ParameterError as exc:
+                raise ParameterError(
+                    f"{name}: its uncertainty {sigma!r} in {measured.source} is too large to propagate to "
+                    f"first order: {name} ± {h:.6g} (a hundredth of it) is not a valid set ({exc})"
+                ) from None
             terms = []
             for k, v in enumerate(speeds):
                 slope = slopes[k]

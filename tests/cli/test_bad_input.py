@@ -240,3 +240,11 @@ def test_sigterm_lands_within_a_second_in_a_long_native_run() -> None:
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGTERM, err[-2000:]
     assert time.monotonic() - sent < 5.0  # a slice is ≈ 0.1 s; the margin is for a loaded machine
+
+
+def test_a_huge_value_gives_a_short_line(capsys: pytest.CaptureFixture[str]) -> None:
+    _exit_2_with(
+        capsys, ["linear", "--params", "benchmark", "--speed", "9" * 100_000], "--speed", "characters cut"
+    )
+    assert main(["linear", "--params", "benchmark", "--speed", "9" * 100_000]) == 2
+    assert len(capsys.readouterr().err) < 2100

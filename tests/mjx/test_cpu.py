@@ -1,6 +1,12 @@
-"""The CPU scheduler flag is added to ``XLA_FLAGS`` once, keeping the flags already there."""
+"""The CPU scheduler flag is added to ``XLA_FLAGS`` once, keeping the flags already there, and
+by ``import bikesim.mjx`` itself (or a warning says how to set it)."""
 
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -16,3 +22,23 @@ def test_flag_is_added_once_beside_the_users_flags() -> None:
     assert disable_concurrency_optimized_scheduler(environ) == flags
     empty: dict[str, str] = {}
     assert disable_concurrency_optimized_scheduler(empty) == SCHEDULER_FLAG == empty["XLA_FLAGS"]
+
+
+def _python(code: str) -> subprocess.CompletedProcess[str]:
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parents[2])
+    return subprocess.run(
+        [sys.executable, "-W", "error", "-c", code], env=env, capture_output=True, text=True
+    )
+
+
+def test_importing_bikesim_mjx_sets_the_flag_before_jax_computes() -> None:
+    done = _python("import os, jax; import bikesim.mjx; print(os.environ['XLA_FLAGS'])")
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == [SCHEDULER_FLAG]
+
+
+def test_importing_it_after_jax_computed_says_how_to_set_it() -> None:
+    done = _python("import jax.numpy as jnp; jnp.zeros(1) + 1; import bikesim.mjx")
+    assert done.returncode != 0 and "RuntimeWarning" in done.stderr
+    assert f"set XLA_FLAGS={SCHEDULER_FLAG} before JAX's first computation" in done.stderr
