@@ -96,7 +96,7 @@ import warnings
 from collections.abc import Sequence
 
 from bikesim import __version__
-from bikesim.cli import compare, linear, rollout, simulate, turns, vehicle
+from bikesim.cli import compare, family, linear, rollout, simulate, turns, vehicle
 from bikesim.cli.args import NamedParameters, Parser, UsageError
 from bikesim.cli.output import CommandResult, dumps
 from bikesim.cli.signals import TERMINATED, terminate
@@ -123,7 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for group in (linear, turns, simulate, compare, rollout):
+    for group in (linear, turns, family, simulate, compare, rollout):
         group.add_parsers(commands)
     vehicle.add_vehicle_command(commands)  # the vehicles of issue #6
     return parser

@@ -233,7 +233,7 @@ class SteadyTurnSolver:
         reason = domain_violation(self.model, q, qd, values["steer_torque"])
         if reason is not None:
             raise NoSteadyTurn(fixed, f"the only root found is not physical: {reason}")
-        turn = self._describe(values, elapsed)
+        turn = self.describe(values, elapsed)
         if turn.residual > 1e-9:
             raise NoSteadyTurn(fixed, f"residual {turn.residual:.2e} rad/s² at the root")
         return turn
@@ -321,7 +321,8 @@ class SteadyTurnSolver:
 
     # -- description ---------------------------------------------------------------
 
-    def _describe(self, v: dict[str, float], solve_time: float) -> SteadyTurn:
+    def describe(self, v: dict[str, float], solve_time: float = 0.0) -> SteadyTurn:
+        """The :class:`SteadyTurn` of a root ``v`` (the four quantities): radii, eigenvalues, stability."""
         q, qd = self.state(v["lean"], v["steer"], v["speed"])
         qdd = self.model.accelerations(q, qd, Torques(steer=v["steer_torque"]))
         pts = self._points(q, qd)
