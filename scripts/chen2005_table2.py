@@ -158,6 +158,55 @@ def report(rows: dict[int, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: Chen's Fig. 8 claim tested at these steers [deg] and speeds [m/s].
+FIG8_STEERS, FIG8_SPEEDS = (10.0, 20.0, 30.0), (2.0, 3.0, 5.0)
+
+
+def fig8_section() -> str:
+    """Chen et al. (2005) say of their Fig. 8 that the radius of curvature depends on the steer
+    only: the rear contact's radius at a few steers and speeds, for their vehicle and the
+    benchmark, says where it depends on the speed as well (through the lean, which grows with
+    the speed and tilts the front wheel's ground line)."""
+    lines = [
+        "",
+        "## Fig. 8: does the radius depend on the steer only?",
+        "",
+        "Chen et al. (2005) read their Fig. 8 as the radius of curvature depending on the steer angle "
+        "only.  The reference's steady turns (rear contact's path radius, the turn solved at the steer "
+        "and speed given):",
+        "",
+        "| bicycle | steer [deg] | "
+        + " | ".join(f"R at {v:g} m/s [m] (lean)" for v in FIG8_SPEEDS)
+        + " | R(2 m/s) / R(5 m/s) |",
+        "|---|---:|" + "---:|" * len(FIG8_SPEEDS) + "---:|",
+    ]
+    for title, p in (("Chen et al. 2005", TABLE1.parameters()), ("benchmark", BENCHMARK)):
+        solver = SteadyTurnSolver(p)
+        for steer in FIG8_STEERS:
+            cells, radii = [], []
+            for v in FIG8_SPEEDS:
+                try:
+                    turn = solver.solve(steer=math.radians(steer), speed=v)
+                except NoSteadyTurn:
+                    cells.append("—")
+                    radii.append(math.nan)
+                    continue
+                radii.append(turn.radius_rear)
+                cells.append(f"{turn.radius_rear:.3f} ({math.degrees(turn.lean):.1f}°)")
+            ratio = radii[0] / radii[-1]
+            lines.append(f"| {title} | {steer:g} | " + " | ".join(cells) + f" | {ratio:.3f} |")
+    lines += [
+        "",
+        "The radius depends on the speed as well as on the steer wherever the lean is not small: at a "
+        "given steer a faster turn leans further, and the front wheel's ground line — the steer seen "
+        "on the ground — turns with the lean (at 20° steer on Chen's vehicle the rear radius falls by "
+        "the ratio in the last column between 2 and 5 m/s).  Only for small steer and lean, where the "
+        "ground steer is the steer times cos λ, is the radius the kinematic w / (δ cos λ) at every "
+        "speed.  `docs/figures/chen2005_fig8.png` draws it: one curve per speed, not one for all.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
 def figures() -> None:
     import matplotlib
 
@@ -219,7 +268,7 @@ def main() -> int:
     (out / "chen2005_table2.json").write_text(
         json.dumps({str(k): v for k, v in rows.items()}, indent=2) + "\n"
     )
-    text = report(rows)
+    text = report(rows) + fig8_section()
     (out / "chen2005_table2.md").write_text(text)
     print(text)
     figures()

@@ -68,8 +68,9 @@ class BatchedBicycleEnv:
     Observation, action, reward, termination: as ``Bicycle-v0``'s docstring tables, per
     bicycle.  ``State.metrics`` holds each reward term (``reward_<term>``); ``State.info``
     the simulation time and ``diverged`` (a non-finite state: the episode ends, the
-    observation is the last finite one, as the gymnasium env does).  Episodes do not end
-    by time here: a time limit is the trainer's wrapper (Brax's ``EpisodeWrapper``).  A
+    observation is the last finite one, as the gymnasium env does; stepped on past a fall, an
+    observation outside its bounds is clipped to them and ends the episode, as there too).
+    Episodes do not end by time here: a time limit is the trainer's wrapper (Brax's ``EpisodeWrapper``).  A
     chosen initial state (the gymnasium env's ``reset(options={"initial_state": ...})``) is
     :meth:`~bikesim.mjx.physics.BatchedPhysics.upright` and :meth:`from_gymnasium`.
     """
@@ -106,6 +107,10 @@ class BatchedBicycleEnv:
         self.action_low = np.asarray(env._action_box.low, np.float64)
         self.action_high = np.asarray(env._action_box.high, np.float64)
         self.observation_spec = env.observation_spec
+        self.obs_low, self.obs_high = (
+            np.asarray(env._obs_low, np.float64),
+            np.asarray(env._obs_high, np.float64),
+        )
 
     @classmethod
     def like(cls, env: BicycleEnv, dtype: str | None = None, **solver: Any) -> BatchedBicycleEnv:
@@ -203,6 +208,8 @@ class BatchedBicycleEnv:
         )
         entries = bicycle_observation(motion, self.target_speed, heading_error, distance)
         obs = jnp.stack([*entries, *self._extra_observation(data)])
+        outside = jnp.any((obs < self.obs_low) | (obs > self.obs_high))  # past a fall: as the gym env
+        obs = jnp.clip(obs, self.obs_low, self.obs_high)
         diverged = ~self.physics.finite(data)
         done = (
             fell(
@@ -213,6 +220,7 @@ class BatchedBicycleEnv:
                 self.speed_tolerance,
             )
             | diverged
+            | outside
         )
         reward = jnp.where(diverged, 0.0, sum(terms.values()))
         metrics = {f"reward_{k}": jnp.where(diverged, 0.0, v) for k, v in terms.items()}

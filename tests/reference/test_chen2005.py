@@ -45,3 +45,17 @@ def test_table2_at_ten_degrees_to_the_printed_digits() -> None:
     tolerance = script.kinematic_tolerance(lean, steer)
     for key in script.KINEMATIC:
         assert abs(ours[key] - printed[key]) <= tolerance[key], key
+
+
+def test_fig8_the_radius_depends_on_the_speed_as_well_as_the_steer() -> None:
+    """Chen's Fig. 8 reading (radius a function of the steer alone) holds only at small lean: at
+    20° steer the rear radius is 3.70 m at 2 m/s and 2.64 m at 5 m/s; at 2° the kinematic
+    w / (δ cos λ) within a few per cent at either speed."""
+    from bikesim.reference.steady_turn import SteadyTurnSolver
+
+    solver = SteadyTurnSolver(CHEN2005)
+    slow, fast = (solver.solve(steer=math.radians(20.0), speed=v).radius_rear for v in (2.0, 5.0))
+    assert slow == pytest.approx(3.70, abs=0.01) and fast == pytest.approx(2.64, abs=0.01)
+    small = [solver.solve(steer=math.radians(2.0), speed=v).radius_rear for v in (2.0, 5.0)]
+    kinematic = CHEN2005.w / (math.radians(2.0) * math.cos(CHEN2005.lam))
+    assert all(r == pytest.approx(kinematic, rel=0.05) for r in small)
