@@ -19,10 +19,13 @@ Presets (:data:`PRESETS`):
   an initial lean drawn uniformly in ±0.2 rad (rest of the state exact), with all three
   torques or with the tilt action ignored (``zero_tilt=True``); writes
   ``docs/rl/unmanned/ppo_{tilt,no_tilt}_1p5mps.*``.
-* ``standstill``, ``low-speed``, ``hands-free-heading`` and each with ``-ablation`` — the
-  mechanism scenarios of ``UnmannedBicycle-v1`` (:data:`bikesim.envs.scenarios.SCENARIOS`),
-  with all inputs or with the mechanism action ignored (``zero_mechanism=True``); one run per
-  ``--seed``, written as ``docs/rl/unmanned/ppo_<scenario>[_ablation]_seed<K>.*``.
+* ``standstill``, ``low-speed``, ``hands-free-heading``, ``hands-free-carry`` and each with
+  ``-ablation`` — the mechanism scenarios of ``UnmannedBicycle-v1``
+  (:data:`bikesim.envs.scenarios.SCENARIOS`), with all inputs or with the mechanism action
+  ignored (``zero_mechanism=True``); one run per ``--seed``, written as
+  ``docs/rl/unmanned/ppo_<scenario>[_ablation]_seed<K>.*``.  A curriculum
+  (:data:`SCENARIO_CURRICULUM`) ramps the pushes (at rest, 0.25 m/s) or the cargo's offset
+  (carrying) up over the first 60 % of the steps.
   ``scripts/mechanism_tasks.py`` evaluates them beside the LQR baselines.
 
 Every preset writes the policy (``NAME.zip`` and ``NAME.json``: env, observation
