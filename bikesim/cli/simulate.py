@@ -96,6 +96,14 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
         "--duration", required=True, type=duration_arg, metavar="T", help="length of the run [s], <= 3600"
     )
     simulate.add_argument(
+        "--timestep",
+        type=positive_arg,
+        default=None,
+        metavar="DT",
+        help="MuJoCo's timestep [s], 1e-6 to 0.1 (e.g. 0.005, the envs' exact-mode step); default the "
+        "mode's model default; --source mujoco only",
+    )
+    simulate.add_argument(
         "--sample",
         type=positive_arg,
         default=DEFAULT_SAMPLE,
@@ -169,11 +177,12 @@ def _simulate_reference(args: argparse.Namespace, p: WhippleParameters, n: int) 
 
 
 def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, n: int) -> Payload:
-    from bikesim.model import names
+    from bikesim.model import ModelOptions, names
     from bikesim.sim.sampling import steps_per
     from bikesim.sim.simulation import Simulation  # imports mujoco: only when needed
 
-    sim = Simulation(p, mode=mode)
+    options = None if args.timestep is None else ModelOptions.for_timestep(args.timestep)
+    sim = Simulation(p, mode=mode, options=options)
     sample = float(args.sample)
     try:
         steps_per(sample, sim.timestep, "sample")
@@ -199,6 +208,8 @@ def _cmd_simulate(args: argparse.Namespace) -> str:
     mode, _ = mujoco_options(args)
     n = _sample_count(args.duration, args.sample)
     _check_steer_torque(args.steer_torque)
+    if args.timestep is not None and args.source == "reference":
+        raise UsageError("argument --timestep: applies only to --source mujoco (the reference is adaptive)")
     if args.source == "reference":
         payload = _simulate_reference(args, named.params, n)
     else:

@@ -103,7 +103,8 @@ def sample_run(
     divides ``sample``) and sets the controls, which are held over the period;
     ``measure`` adds named quantities to the samples (:attr:`SimulationRun.measured`).
     Raises :class:`~bikesim.sim.physics.SimulationDiverged` if the simulation diverges, or
-    if with no ``control`` and nothing else acting (:meth:`Simulation.unforced`) its energy
+    if with nothing ever acting on it (:meth:`Simulation.unforced` after every control call
+    and at every sample; a ``control`` that only watches, as a progress bar, leaves it so) its energy
     rises by more than :data:`ENERGY_RISE_TOL` of the start's (:data:`ENERGY_RISE_TOL_GROUNDED`
     once it has fallen): energy from nowhere.
     """
@@ -121,12 +122,14 @@ def sample_run(
     measured: dict[str, list[object]] = {name: [] for name in extra}
     stopped, stopped_at = None, None
     grounded = False
+    forced = False  # once anything acted (a control, a push, a servo), the energy may rise
     k_control = 0
     for k in range(n + 1):
         if k > 0:
             for _ in range(periods):
                 if control is not None:
                     control(sim, k_control * control_period)
+                    forced = forced or not sim.unforced()
                 k_control += 1
                 sim.step(per_period)
         lean = sim.lean()
@@ -137,7 +140,8 @@ def sample_run(
         grounded = grounded or on_ground or abs(lean) >= FALLEN_LEAN
         energy, start = rows[-1][4], rows[0][4]
         tol = ENERGY_RISE_TOL_GROUNDED if grounded else ENERGY_RISE_TOL
-        if control is None and energy > start + tol * max(1.0, abs(start)) and sim.unforced():
+        forced = forced or not sim.unforced()
+        if not forced and energy > start + tol * max(1.0, abs(start)):
             raise SimulationDiverged(
                 f"simulation diverged: the energy rose from {start:.6g} J to {energy:.6g} J by t = "
                 f"{grid[k]:.6g} s with nothing acting on the bicycle"

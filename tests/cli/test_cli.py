@@ -867,3 +867,26 @@ def test_equilibria_of_the_unmanned_bicycle_with_the_platform_held(
         == 2
     )
     assert "no tilt mechanism" in capsys.readouterr().err
+
+
+def test_simulate_timestep_runs_mujoco_at_the_envs_step(capsys) -> None:
+    base = [
+        "simulate",
+        "--params",
+        "benchmark",
+        "--speed",
+        "4.6",
+        "--lean-rate",
+        "0.5",
+        "--duration",
+        "1",
+        "--json",
+    ]
+    assert main([*base, "--source", "mujoco", "--mode", "exact", "--timestep", "0.005"]) == 0
+    mujoco_run = json.loads(capsys.readouterr().out)
+    assert main([*base, "--source", "reference"]) == 0
+    reference = json.loads(capsys.readouterr().out)
+    assert len(mujoco_run["lean"]) == len(reference["lean"]) == 101
+    assert max(abs(a - b) for a, b in zip(mujoco_run["lean"], reference["lean"], strict=True)) < 1e-8
+    assert main([*base, "--source", "reference", "--timestep", "0.005"]) == 2
+    assert "applies only to --source mujoco" in capsys.readouterr().err

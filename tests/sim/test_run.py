@@ -132,6 +132,14 @@ def test_energy_from_nowhere_is_reported_as_a_divergence() -> None:
         SimulationDiverged, match=r"energy rose from 1837.03 J to .* J by t = 0.01 s with nothing"
     ):
         sim.run(FIG4, 1.0, 0.01, fall_lean=None)
+    with pytest.raises(SimulationDiverged, match="with nothing acting"):  # a control that only watches
+        sim.run(FIG4, 1.0, 0.01, fall_lean=None, control=lambda s, t: None)
+    steer = sim.model.actuator(names.STEER_MOTOR).id
+
+    def torque(s: Simulation, t: float) -> None:
+        s.data.ctrl[steer] = 1.0
+
+    assert sim.run(FIG4, 1.0, 0.01, fall_lean=None, control=torque).stopped is None  # forced: not judged
 
 
 def test_the_frame_on_the_ground_stops_a_run() -> None:
