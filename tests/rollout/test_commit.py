@@ -123,7 +123,7 @@ def test_a_process_killed_between_any_two_renames_is_recovered(tmp_path: Path, a
 
 
 def test_a_long_file_name_within_the_limit_is_written(tmp_path: Path) -> None:
-    out = tmp_path / ("r" * 235 + ".npz")  # 239 characters; the temporary names stay under 255
+    out = tmp_path / ("r" * 236 + ".npz")  # 240 characters; the temporary names stay under 255
     write_rollouts(out, episodes=1, steps=3)
     assert out.exists() and out.with_suffix(".json").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([out.name, out.with_suffix(".json").name])
