@@ -145,9 +145,10 @@ def main() -> int:
         f"a steer torque, the turns at 5 m/s are stable for leans of {stable5}, those at a lean of 10° "
         f"for speeds of {stable10}.",
         "",
-        "Not yet here (issue #24): Basu-Mandal's other two families (handlebar reversed), the "
-        "MuJoCo exact mode holding sampled stable members as `compare` rows, Chen's Table 2 in all "
-        "its columns and his Fig. 8 claim.",
+        "MuJoCo's exact mode holds the middle stable member of the lean-10° family with its steer "
+        'torque and no feedback: `bikesim compare` rows "family lean 10 deg" '
+        "(`bikesim.validation.regression.family_member_rows`). Not yet here (issue #24): "
+        "Basu-Mandal's other two families (handlebar reversed) and Chen's Table 2 in all its columns.",
     ]
     (OUT / "turn_families.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -23,6 +23,7 @@ from bikesim.parameters import WhippleParameters
 from bikesim.reference import critical_speeds, eigenvalues
 from bikesim.reference.simulate import ReferenceSimulator, Trajectory
 from bikesim.reference.steady_turn import SteadyTurn, SteadyTurnSolver
+from bikesim.reference.turn_family import TurnContinuation
 from bikesim.sim.simulation import Simulation
 from bikesim.states import UprightState
 from bikesim.validation.errors import max_eigenvalue_error, relative_difference
@@ -342,7 +343,46 @@ def regression_report(
                 TOLERANCES["turn_angle"][mode],
             )
         )
+    if mode == "exact":
+        say("a family of turns")
+        rows += family_member_rows(params, mode, options, solver)
     return rows
+
+
+def family_member_rows(
+    params: WhippleParameters,
+    mode: str,
+    options: ModelOptions | None = None,
+    solver: SteadyTurnSolver | None = None,
+    lean_deg: float = 10.0,
+) -> list[Row]:
+    """The turns held at ``lean_deg`` over speed, followed from 2 m/s by continuation
+    (:mod:`bikesim.reference.turn_family`, 25 turns); the middle one of its stable members held
+    by MuJoCo with its steer torque and no feedback (:func:`compare_turn`): lean and yaw-rate
+    rows.  No rows where the family has no stable member."""
+    solver = solver or SteadyTurnSolver(params)
+    lean = math.radians(lean_deg)
+    family = TurnContinuation(solver, "lean", lean, "speed").follow(
+        solver.solve(lean=lean, speed=2.0), increasing=True, steps=25
+    )
+    stable = [t for t in family.turns if t.stable]
+    if not stable:
+        return []
+    turn = stable[len(stable) // 2]
+    c = compare_turn(params, turn, mode, options, solver=solver)
+    label = f"family lean {lean_deg:g} deg: stable member at {turn.speed:.4g} m/s held"
+    return [
+        Row(
+            f"{label}: lean [rad]", c.lean, turn.lean, abs(c.lean - turn.lean), TOLERANCES["turn_angle"][mode]
+        ),
+        Row(
+            f"{label}: yaw rate [rad/s]",
+            c.yaw_rate,
+            turn.yaw_rate,
+            relative_difference(c.yaw_rate, turn.yaw_rate),
+            TOLERANCES["turn_yaw_rate"][mode],
+        ),
+    ]
 
 
 def _num(x: float | None) -> float:

@@ -16,6 +16,7 @@ from bikesim.validation.regression import (
     TRAJECTORY_CASES,
     compare_trajectory,
     compare_turn,
+    family_member_rows,
     regression_report,
 )
 
@@ -53,3 +54,13 @@ def test_full_regression_passes(mode: str) -> None:
     rows = regression_report(BENCHMARK, mode)
     failed = [r.quantity for r in rows if not r.passed]
     assert not failed, failed
+
+
+def test_mujoco_holds_a_stable_member_of_a_turn_family() -> None:
+    """#24: the turns held at 10° of lean over speed, followed by continuation; the middle one of
+    their stable members (4.4 m/s for the benchmark), held by the exact mode with its steer
+    torque and no feedback, stays on the reference's turn."""
+    rows = family_member_rows(BENCHMARK, "exact")
+    assert [r.quantity.split(": ")[-1] for r in rows] == ["lean [rad]", "yaw rate [rad/s]"]
+    assert "stable member at 4.438 m/s" in rows[0].quantity
+    assert all(r.passed for r in rows) and rows[0].error < 1e-10
