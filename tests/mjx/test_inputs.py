@@ -39,9 +39,9 @@ def env() -> BatchedBicycleEnv:
 
 @pytest.mark.parametrize("shape", [(1,), (3,), (2, 1)])
 def test_an_action_of_another_shape_is_refused(env: BatchedBicycleEnv, shape) -> None:
-    state = env.reset(jax.random.PRNGKey(0))
+    # Refused before the state is read (as when traced), so no reset is needed.
     with pytest.raises(ValueError, match=r"action: expected shape \(2,\) per env"):
-        env.step(state, jnp.zeros(shape))
+        env.step(None, jnp.zeros(shape))  # type: ignore[arg-type]
 
 
 @pytest.mark.slow  # compiles the step: minutes on 2 cores
