@@ -307,42 +307,7 @@ def regression_report(
         turn = solver.solve(lean=math.radians(lean_deg), speed=turn_speed)
         c = compare_turn(params, turn, mode, options, solver=solver)
         label = f"turn {lean_deg:g} deg at {turn_speed:g} m/s{' (stabilized)' if c.stabilized else ''}"
-        rows.append(
-            Row(
-                f"{label}: rear radius [m]",
-                c.radius_rear,
-                turn.radius_rear,
-                relative_difference(c.radius_rear, turn.radius_rear),
-                TOLERANCES["turn_radius"][mode],
-            )
-        )
-        rows.append(
-            Row(
-                f"{label}: yaw rate [rad/s]",
-                c.yaw_rate,
-                turn.yaw_rate,
-                relative_difference(c.yaw_rate, turn.yaw_rate),
-                TOLERANCES["turn_yaw_rate"][mode],
-            )
-        )
-        rows.append(
-            Row(
-                f"{label}: lean [rad]",
-                c.lean,
-                turn.lean,
-                abs(c.lean - turn.lean),
-                TOLERANCES["turn_angle"][mode],
-            )
-        )
-        rows.append(
-            Row(
-                f"{label}: steer [rad]",
-                c.steer,
-                turn.steer,
-                abs(c.steer - turn.steer),
-                TOLERANCES["turn_angle"][mode],
-            )
-        )
+        rows += turn_rows(label, c, turn, mode)
     if mode == "exact":
         say("a family of turns")
         rows += family_member_rows(params, mode, options, solver)
@@ -371,18 +336,34 @@ def family_member_rows(
     turn = stable[len(stable) // 2]
     c = compare_turn(params, turn, mode, options, solver=solver)
     label = f"family lean {lean_deg:g} deg: stable member at {turn.speed:.4g} m/s held"
-    return [
-        Row(
-            f"{label}: lean [rad]", c.lean, turn.lean, abs(c.lean - turn.lean), TOLERANCES["turn_angle"][mode]
-        ),
-        Row(
-            f"{label}: yaw rate [rad/s]",
-            c.yaw_rate,
-            turn.yaw_rate,
-            relative_difference(c.yaw_rate, turn.yaw_rate),
-            TOLERANCES["turn_yaw_rate"][mode],
-        ),
-    ]
+    return turn_rows(label, c, turn, mode, ("lean", "yaw_rate"))
+
+
+#: The rows a held turn can give: (quantity, name and unit, relative error?, tolerance key).
+_TURN_QUANTITIES = {
+    "radius_rear": ("rear radius [m]", True, "turn_radius"),
+    "yaw_rate": ("yaw rate [rad/s]", True, "turn_yaw_rate"),
+    "lean": ("lean [rad]", False, "turn_angle"),
+    "steer": ("steer [rad]", False, "turn_angle"),
+}
+
+
+def turn_rows(
+    label: str,
+    c: TurnComparison,
+    turn: SteadyTurn,
+    mode: str,
+    quantities: Sequence[str] = ("radius_rear", "yaw_rate", "lean", "steer"),
+) -> list[Row]:
+    """Rows of MuJoCo's held turn ``c`` against the reference's ``turn``: radii and the yaw rate by
+    relative difference, angles by absolute difference [rad]."""
+    rows = []
+    for name in quantities:
+        title, relative, tolerance = _TURN_QUANTITIES[name]
+        got, want = getattr(c, name), getattr(turn, name)
+        error = relative_difference(got, want) if relative else abs(got - want)
+        rows.append(Row(f"{label}: {title}", got, want, error, TOLERANCES[tolerance][mode]))
+    return rows
 
 
 def _num(x: float | None) -> float:
