@@ -281,22 +281,12 @@ def main_() -> int:
 def env_arguments(env_id: str) -> list[str]:
     """The constructor arguments of ``env_id``'s class (all of its ``__init__``s), plus
     ``max_episode_steps`` (gymnasium's) and an unknown one."""
-    import inspect
-
     import gymnasium as gym
 
     import bikesim  # noqa: F401
+    from bikesim.envs.options import constructor_arguments
 
-    cls = type(gym.make(env_id).unwrapped)
-    names: list[str] = []
-    for klass in cls.__mro__:
-        init = vars(klass).get("__init__")
-        if init is not None and klass is not object:
-            params = inspect.signature(init).parameters.values()
-            names += [
-                p.name for p in params if p.kind is p.POSITIONAL_OR_KEYWORD and p.name not in ("self", *names)
-            ]
-    return [*names, "max_episode_steps", "bogus"]
+    return [*constructor_arguments(type(gym.make(env_id).unwrapped)), "max_episode_steps", "bogus"]
 
 
 if __name__ == "__main__":
