@@ -26,12 +26,16 @@ Nothing outside this module converts between the two frames.
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+
+#: The array namespace of Python floats (``xp`` below): a few scalars are faster without numpy.
+SCALAR = SimpleNamespace(sin=math.sin, cos=math.cos, stack=list)
 
 #: Meijaard → MuJoCo axes (and back: T is its own inverse).
 T_MEIJAARD_TO_MUJOCO = np.diag([1.0, -1.0, -1.0])
@@ -86,14 +90,14 @@ def quat_from_yaw_roll_pitch(psi: Any, phi: Any, theta: Any, xp: Any = np) -> An
 
 
 def yaw_roll_pitch_from_matrix(xmat: Any, xp: Any = math) -> tuple[Any, Any, Any]:
-    """Meijaard (ψ, φ, θ) from the rear frame's MuJoCo rotation matrix (3×3 or flat 9).
+    """Meijaard (ψ, φ, θ) from the rear frame's MuJoCo rotation matrix (3×3, flat 9 or a list).
 
     With ``R = Rz(a) Rx(φ) Ry(b)`` in MuJoCo axes (a = -ψ, b = -θ):
     ``R[2,1] = sin φ``, ``R[0,1] = -sin a cos φ``, ``R[2,0] = -sin b cos φ``.
     ``xp``: ``math`` (floats, the default) or an array namespace such as ``jax.numpy``.
     """
     if xp is math:
-        r = np.ravel(xmat).tolist()  # row-major: r[3 i + j] = R[i, j]
+        r = xmat if isinstance(xmat, list) else np.ravel(xmat).tolist()  # row-major: r[3 i + j] = R[i, j]
         sin_phi = max(-1.0, min(1.0, r[7]))
     else:
         r = xmat.reshape(-1)

@@ -13,15 +13,23 @@ resets excluded, over frame skip × raw ``mj_step`` time), and — beside the sp
 accuracy at that setting: the lean error against the analytic reference (bikesim), none
 for gymnasium's (no reference).  Parallel rows (``mujoco.rollout`` on several threads, a
 gymnasium ``AsyncVectorEnv``) are measured only when at least two cores are idle; the idle
-cores are printed either way.  Writes ``docs/benchmarks.md`` and ``docs/results/bench.json``.
+cores are printed either way.  Then, around the step (:func:`around_the_step`, its own
+interleaved rounds): reset time against Hopper-v5's, memory per env, batched rollouts
+against the ``env.step`` loop with random and zero actions, the reference's state
+derivative evaluations per second, and (unless ``--no-compare``) the wall time of each
+``bikesim compare`` run.  Writes ``docs/benchmarks.md`` and
+``docs/results/bench.json``.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import platform
+import subprocess
+import sys
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -33,23 +41,39 @@ import numpy as np
 from mujoco import rollout
 
 import bikesim
-from bikesim.mechanism import MechanismParameters
+from bikesim.mechanism import MechanismParameters, Pose
 from bikesim.model import ModelOptions
 from bikesim.parameters import BENCHMARK, CRESCENDO
+from bikesim.reference.simulate import ReferenceSimulator
+from bikesim.reference.unmanned_dynamics import UnmannedReferenceSimulator
+from bikesim.rollout import run_rollouts
+from bikesim.states import UprightState
 from bikesim.validation.regression import TRAJECTORY_CASES, compare_trajectory
-from bikesim.validation.speed import EnvSpeed, Spread, idle_cores, measure_envs, model_and_data
+from bikesim.validation.speed import (
+    EnvSpeed,
+    Spread,
+    evaluations_per_second,
+    idle_cores,
+    measure_envs,
+    model_and_data,
+    reset_seconds,
+    resident_bytes_per_env,
+)
 from bikesim.validation.unmanned import RIDE_START, PlatformMotion, compare_ride
 
 ROOT = Path(__file__).resolve().parent.parent
 #: label → (env id, gymnasium.make keyword arguments).
 ENVS: dict[str, tuple[str, dict[str, Any]]] = {
     "bikesim/Bicycle-v0": ("bikesim/Bicycle-v0", {}),
-    "bikesim/UnmannedBicycle-v0": ("bikesim/UnmannedBicycle-v0", {}),
+    "bikesim/UnmannedBicycle-v1": ("bikesim/UnmannedBicycle-v1", {}),
     "Hopper-v5": ("Hopper-v5", {}),
     "InvertedPendulum-v5": ("InvertedPendulum-v5", {}),
     "bikesim/Bicycle-v0, fast mode (former default)": ("bikesim/Bicycle-v0", {"mode": "fast"}),
 }
 HOPPER = "Hopper-v5"
+BIKESIM = ("bikesim/Bicycle-v0", "bikesim/UnmannedBicycle-v1")
+#: The rollouts timed: (policy, episodes, steps) — random actions fall in about 90 steps.
+ROLLOUTS = (("random", 12, 500), ("zero", 4, 500))
 
 
 def accuracy(label: str, env: gym.Env) -> str:
@@ -112,7 +136,118 @@ def vector_speed(env_id: str, kwargs: dict[str, Any], workers: int, rounds: int,
         vec.close()
 
 
-def run(rounds: int, seconds: float) -> dict[str, Any]:
+def rollout_seconds(env_id: str, policy: str, batch: bool, episodes: int, steps: int) -> tuple[float, int]:
+    """(wall seconds, control steps run) of ``bikesim.rollout.run_rollouts`` at the env's
+    defaults: the batched path, or (``batch=False``) the ``env.step`` loop."""
+    start = time.perf_counter()
+    result = run_rollouts(env_id, policy=policy, episodes=episodes, steps=steps, seed=0, batch=batch)
+    return time.perf_counter() - start, int(result.arrays["lengths"].sum())
+
+
+#: The regression commands timed (``--compare``): parameter set, mode.
+COMPARES = (("benchmark", "fast"), ("benchmark", "exact"), ("unmanned", "fast"), ("unmanned", "exact"))
+
+
+def compare_seconds() -> list[dict[str, Any]]:
+    """Wall seconds of ``bikesim compare --params P --mode M`` (a fresh process each, once: a
+    run takes seconds to a minute), and whether it passed."""
+    rows = []
+    for params, mode in COMPARES:
+        command = [sys.executable, "-m", "bikesim", "compare", "--params", params, "--mode", mode]
+        start = time.perf_counter()
+        done = subprocess.run(command, capture_output=True, text=True, check=False)
+        seconds = time.perf_counter() - start
+        rows.append({"params": params, "mode": mode, "seconds": seconds, "passed": done.returncode == 0})
+        print(f"compare --params {params} --mode {mode}: {seconds:.1f} s")
+    return rows
+
+
+def around_the_step(rounds: int, seconds: float) -> dict[str, Any]:
+    """Resets, memory, batched rollouts against the ``env.step`` loop and the reference's
+    evaluations, each round measuring every case in turn (interleaved)."""
+    reset_envs = {eid: gym.make(eid) for eid in (*BIKESIM, HOPPER)}
+    resets: dict[str, list[float]] = {eid: [] for eid in reset_envs}
+    cases = [(eid, policy, episodes, steps) for eid in BIKESIM for policy, episodes, steps in ROLLOUTS]
+    rollouts: dict[str, dict[str, list[float]]] = {
+        f"{eid} {policy}": {"loop": [], "batched": []} for eid, policy, _, _ in cases
+    }
+    reference = reference_evaluations()
+    derivatives: dict[str, list[float]] = {name: [] for name in reference}
+    for r in range(rounds):
+        for eid, env in reset_envs.items():
+            resets[eid].append(reset_seconds(env))
+        for eid, policy, episodes, steps in cases:
+            for path in ("loop", "batched"):
+                wall, done = rollout_seconds(eid, policy, path == "batched", episodes, steps)
+                rollouts[f"{eid} {policy}"][path].append(done / wall)
+        for name, evaluate in reference.items():
+            derivatives[name].append(evaluations_per_second(evaluate, seconds))
+        print(f"around the step: round {r + 1}/{rounds}")
+    for env in reset_envs.values():
+        env.close()
+    makers: dict[str, tuple[str, dict[str, Any]]] = {eid: (eid, {}) for eid in (*BIKESIM, HOPPER)}
+    rendering = {"render_mode": "rgb_array"}
+    makers["bikesim/Bicycle-v0, render_mode='rgb_array'"] = ("bikesim/Bicycle-v0", rendering)
+    memory = {label: env_memory(eid, kw) for label, (eid, kw) in makers.items()}
+    hopper = Spread.of(resets[HOPPER]).median
+    return {
+        "resets": [
+            {
+                "env": eid,
+                **_spread("ms", [1e3 * t for t in times]),
+                "vs_hopper": Spread.of(times).median / hopper,
+            }
+            for eid, times in resets.items()
+        ],
+        "memory": memory,
+        "rollouts": [
+            {
+                "case": case,
+                **_spread("loop", paths["loop"]),
+                **_spread("batched", paths["batched"]),
+                "ratio": Spread.of(
+                    [b / a for a, b in zip(paths["loop"], paths["batched"], strict=True)]
+                ).median,
+            }
+            for case, paths in rollouts.items()
+        ],
+        "reference": [{"function": name, **_spread("per_s", rates)} for name, rates in derivatives.items()],
+    }
+
+
+def env_memory(env_id: str, kwargs: dict[str, Any]) -> dict[str, float]:
+    """Megabytes an env costs: the process's resident set grown per env (40 made and reset), and
+    the compiled model's and data's own buffers (``nbuffer``; the arena is reserved, not touched)."""
+    make: Any = functools.partial(gym.make, env_id, **kwargs)
+    env = make()
+    m, d = model_and_data(env)
+    buffers = (m.nbuffer + d.nbuffer) / 1e6
+    resident = resident_bytes_per_env(make, count=40) / 1e6
+    env.close()
+    return {"resident_mb": resident, "model_data_mb": buffers}
+
+
+def _spread(name: str, values: list[float]) -> dict[str, float]:
+    s = Spread.of(values)
+    return {name: s.median, f"{name}_min": s.min, f"{name}_max": s.max}
+
+
+def reference_evaluations() -> dict[str, Any]:
+    """The reference's state derivative, of the Whipple model (11 coordinates) and of the unmanned
+    bicycle (18), at an upright state at 5 m/s leaning 0.1 rad: callables to time."""
+    whipple = ReferenceSimulator(BENCHMARK)
+    x = whipple.initial(UprightState(speed=5.0, lean=0.1))
+    q = whipple.configuration(x)
+    unmanned = UnmannedReferenceSimulator(CRESCENDO, MechanismParameters())
+    qu, _ = unmanned.state(unmanned.initial(UprightState(speed=5.0, lean=0.1), Pose(0.0, 0.0, 0.0)))
+    xu = unmanned.initial(UprightState(speed=5.0, lean=0.1), Pose(0.0, 0.0, 0.0))
+    return {
+        "WhippleModel.state_derivative": lambda: whipple.model.state_derivative(q, x[7:]),
+        "UnmannedBicycleModel.state_derivative": lambda: unmanned.model.state_derivative(qu, xu[10:]),
+    }
+
+
+def run(rounds: int, seconds: float, compare: bool = True) -> dict[str, Any]:
     started = time.perf_counter()
     idle_before = idle_cores()
     envs = {label: gym.make(env_id, **kwargs) for label, (env_id, kwargs) in ENVS.items()}
@@ -133,7 +268,7 @@ def run(rounds: int, seconds: float) -> dict[str, Any]:
     idle_after = idle_cores()
     parallel: dict[str, Any] = {"idle_cores": idle_after, "rows": []}
     if idle_after >= 1.9:
-        for label in ("bikesim/Bicycle-v0", "bikesim/UnmannedBicycle-v0"):
+        for label in BIKESIM:
             one, two = (rollout_speed(envs[label], n, rounds) for n in (1, 2))
             parallel["rows"].append(
                 {"env": label, "kind": "mujoco.rollout, 2 threads vs 1", "one": one.median, "two": two.median}
@@ -145,6 +280,8 @@ def run(rounds: int, seconds: float) -> dict[str, Any]:
             )
     for env in envs.values():
         env.close()
+    around = around_the_step(rounds, seconds)
+    around["compare"] = compare_seconds() if compare else []
     return {
         "machine": f"{platform.machine()} ({platform.processor() or 'unknown CPU'})",
         "cpus": os.cpu_count(),
@@ -161,6 +298,7 @@ def run(rounds: int, seconds: float) -> dict[str, Any]:
         "seconds_per_measurement": seconds,
         "rows": rows,
         "parallel": parallel,
+        **around,
         "run_time_s": time.perf_counter() - started,
     }
 
@@ -227,6 +365,7 @@ def markdown(r: dict[str, Any]) -> str:
                 f"| {row['env']} | {row['kind']} | {row['one']:.0f} | {row['two']:.0f} | "
                 f"{row['two'] / row['one']:.2f}× |"
             )
+    lines += around_markdown(r)
     lines += [
         "",
         "The defaults and the measurement that chose them: "
@@ -236,16 +375,96 @@ def markdown(r: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def around_markdown(r: dict[str, Any]) -> list[str]:
+    """The sections of :func:`around_the_step`."""
+    lines = [
+        "",
+        "## Resets",
+        "",
+        f"`env.reset()` after a seeded first reset, median of {r['rounds']} interleaved rounds of 200 "
+        "(min–max).",
+        "",
+        "| env | ms per reset | × Hopper-v5 |",
+        "|---|---:|---:|",
+    ]
+    for row in r["resets"]:
+        lines.append(
+            f"| {row['env']} | {row['ms']:.3f} ({row['ms_min']:.3f}–{row['ms_max']:.3f}) | "
+            f"{row['vs_hopper']:.2f} |"
+        )
+    lines += [
+        "",
+        "## Memory",
+        "",
+        "Per env: the resident set the process grows by per env (40 made and reset; the allocator "
+        "makes it noisy) and the compiled model's and data's own buffers (`nbuffer`; MuJoCo's arena "
+        "is reserved address space, not touched).  Textures are built only for a render mode.",
+        "",
+        "| env | resident MB / env | model + data buffers MB |",
+        "|---|---:|---:|",
+    ]
+    for label, mem in r["memory"].items():
+        lines.append(f"| {label} | {mem['resident_mb']:.2f} | {mem['model_data_mb']:.3f} |")
+    lines += [
+        "",
+        "## Rollouts",
+        "",
+        "`bikesim.rollout.run_rollouts` at the env's defaults: control steps per wall second of the "
+        "batched path against the `env.step` loop (`batch=False`), both recording every array; "
+        "random actions fall in about 90 steps, zero actions ride out the 500.  Ratio: the median of "
+        "the rounds' ratios.",
+        "",
+        "| env, policy | loop steps/s | batched steps/s | batched / loop |",
+        "|---|---:|---:|---:|",
+    ]
+    for row in r["rollouts"]:
+        lines.append(
+            f"| {row['case']} | {row['loop']:,.0f} ({row['loop_min']:,.0f}–{row['loop_max']:,.0f}) | "
+            f"{row['batched']:,.0f} ({row['batched_min']:,.0f}–{row['batched_max']:,.0f}) | "
+            f"{row['ratio']:.2f} |"
+        )
+    lines += [
+        "",
+        "## The reference",
+        "",
+        "Evaluations per second of the reference's state derivative at an upright state (5 m/s, "
+        "0.1 rad of lean).",
+        "",
+        "| function | evaluations / s |",
+        "|---|---:|",
+    ]
+    for row in r["reference"]:
+        lines.append(
+            f"| `{row['function']}` | {row['per_s']:,.0f} ({row['per_s_min']:,.0f}–{row['per_s_max']:,.0f}) |"
+        )
+    if r["compare"]:
+        lines += [
+            "",
+            "## The regression command",
+            "",
+            "`bikesim compare --params P --mode M`, one run each in a fresh process (wall seconds, "
+            "start-up included).",
+            "",
+            "| params | mode | seconds | passed |",
+            "|---|---|---:|---|",
+        ]
+        for row in r["compare"]:
+            passed = "yes" if row["passed"] else "NO"
+            lines.append(f"| {row['params']} | {row['mode']} | {row['seconds']:.1f} | {passed} |")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--seconds", type=float, default=0.3, help="wall time of one measurement [s]")
+    parser.add_argument("--no-compare", action="store_true", help="skip timing `bikesim compare`")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmarks.md")
     parser.add_argument("--json", type=Path, default=ROOT / "docs" / "results" / "bench.json")
     args = parser.parse_args(argv)
-    result = run(args.rounds, args.seconds)
+    result = run(args.rounds, args.seconds, compare=not args.no_compare)
     args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
     text = markdown(result)
     args.out.write_text(text, encoding="utf-8")

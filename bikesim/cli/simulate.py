@@ -25,6 +25,7 @@ from bikesim.cli.args import (
     steer_arg,
 )
 from bikesim.cli.output import Payload, Progress, dumps, json_float, render_table
+from bikesim.envs.defaults import BICYCLE
 from bikesim.parameters import ParameterError, WhippleParameters
 from bikesim.states import UprightState
 
@@ -51,7 +52,7 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
     add_mode_option(
         simulate,
         "MuJoCo contact mode: fast (soft contacts) or exact (knife-edge constraints); "
-        "default fast; --source mujoco only",
+        "default exact, the envs' (bikesim.envs.defaults.BICYCLE); --source mujoco only",
     )
     simulate.add_argument(
         "--speed",
@@ -100,8 +101,8 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
         type=positive_arg,
         default=None,
         metavar="DT",
-        help="MuJoCo's timestep [s], 1e-6 to 0.1 (e.g. 0.005, the envs' exact-mode step); default the "
-        "mode's model default; --source mujoco only",
+        help="MuJoCo's timestep [s], 1e-6 to 0.1; default the envs' for the mode (exact 0.005: "
+        "7.8e-10 rad from the reference over the Fig. 4 run; fast 0.00025); --source mujoco only",
     )
     simulate.add_argument(
         "--sample",
@@ -181,8 +182,8 @@ def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, 
     from bikesim.sim.sampling import steps_per
     from bikesim.sim.simulation import Simulation  # imports mujoco: only when needed
 
-    options = None if args.timestep is None else ModelOptions.for_timestep(args.timestep)
-    sim = Simulation(p, mode=mode, options=options)
+    timestep = BICYCLE.timestep(mode) if args.timestep is None else args.timestep
+    sim = Simulation(p, mode=mode, options=ModelOptions.for_timestep(timestep))
     sample = float(args.sample)
     try:
         steps_per(sample, sim.timestep, "sample")
@@ -205,7 +206,7 @@ def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, 
 
 def _cmd_simulate(args: argparse.Namespace) -> str:
     named: NamedParameters = args.params
-    mode, _ = mujoco_options(args)
+    mode = mujoco_options(args)[0] if args.mode is not None else BICYCLE.mode
     n = _sample_count(args.duration, args.sample)
     _check_steer_torque(args.steer_torque)
     if args.timestep is not None and args.source == "reference":

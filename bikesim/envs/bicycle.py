@@ -46,6 +46,9 @@ _SPEED_ERROR = observation_index("speed error v − v_target")
 _INFO_KEYS = ("lean", "steer", "speed", "heading_error", "slip", "energy")
 
 
+_RESET_NOISE = np.array(RESET_NOISE)
+
+
 class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     """The benchmark bicycle of Meijaard et al. (2007) in MuJoCo, driven by pedal and steer torques.
 
@@ -196,7 +199,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         }
         refuse_unknown_arguments(unknown, type(self))
         mode = check_mode(self.defaults.mode if mode is None else mode)
-        options = ModelOptions.for_timestep(self.defaults.timestep(mode) if timestep is None else timestep)
+        options = ModelOptions.for_timestep(  # textures only for a render mode: 5.5 MB an env
+            self.defaults.timestep(mode) if timestep is None else timestep, textures=render_mode is not None
+        )
         if frame_skip is None:  # the default control period, in whole steps
             frame_skip = steps_per(self.defaults.control_period, options.timestep, "frame_skip")
         if task not in TASKS:
@@ -240,6 +245,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         bounds = np.array([o[2:] for o in self.observation_spec], dtype=float)
         self.observation_space = spaces.Box(low=bounds[:, 0], high=bounds[:, 1], dtype=np.float64)
         self._obs_low, self._obs_high = self.observation_space.low, self.observation_space.high
+        self._obs_bounds = (self._obs_low.tolist(), self._obs_high.tolist())  # as floats: a faster test
         self._last_obs = np.zeros(len(self.observation_spec))
         self._pushes = PushSchedule()
         self._speed_loop = SpeedController(float(self._action_high[0]), self.dt) if speed_hold else None
@@ -255,10 +261,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     ) -> tuple[FloatArray, dict]:
         super().reset(seed=seed)
         rng = self.np_random
-        noise = self.reset_noise_scale * rng.uniform(-1.0, 1.0, 5) * np.array(RESET_NOISE)
-        speed = self.initial_speed + noise[0]
+        noise = (self.reset_noise_scale * rng.uniform(-1.0, 1.0, 5) * _RESET_NOISE).tolist()
         state = initial_state_option(options, self.fall_lean) or UprightState(
-            speed=speed, lean=noise[1], steer=noise[2], lean_rate=noise[3], steer_rate=noise[4]
+            self.initial_speed + noise[0], noise[1], noise[2], noise[3], noise[4]
         )
         self._prepare_episode(rng)
         self.sim.set_upright(state)
@@ -301,7 +306,8 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         terms = self.task.reward_terms(state, effort)
         heading_error = self.task.heading_error(state)
         obs = self._observation(state, heading_error)
-        outside = bool((obs < self._obs_low).any() or (obs > self._obs_high).any())
+        low, high = self._obs_bounds
+        outside = any(x < lo or x > hi for x, lo, hi in zip(obs.tolist(), low, high, strict=True))
         if outside:  # stepped on past a fall: the observation kept in its space, the episode ended
             obs = np.minimum(np.maximum(obs, self._obs_low), self._obs_high)
         self._last_obs = obs

@@ -33,6 +33,7 @@ from bikesim.inertia import require_triangle_inequality
 from bikesim.model import names
 from bikesim.model.common import (
     ModelOptions,
+    add_builtin_texture,
     add_floor,
     add_joint_motor,
     full_precision_xml,
@@ -227,16 +228,10 @@ def _capsule(
 def add_scene(spec: mujoco.MjSpec, p: WhippleParameters, o: ModelOptions) -> None:
     """Add the floor, light, side camera and tyre–floor contact pairs to a bicycle spec."""
     spec.modelname = "bicycle scene"
-    spec.add_texture(
-        name="sky",
-        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
-        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
-        width=512,
-        height=512,
-        rgb1=[0.6, 0.75, 0.9],
-        rgb2=[0.1, 0.15, 0.25],
-    )
-    world = add_floor(spec, names.FLOOR, light_height=6.0)
+    if o.textures:
+        sky, gradient = mujoco.mjtTexture.mjTEXTURE_SKYBOX, mujoco.mjtBuiltin.mjBUILTIN_GRADIENT
+        add_builtin_texture(spec, "sky", sky, gradient, [0.6, 0.75, 0.9], [0.1, 0.15, 0.25])
+    world = add_floor(spec, names.FLOOR, light_height=6.0, textures=o.textures)
     spec.geom(names.FLOOR).conaffinity = FRAME_CONTYPE
     world.add_camera(
         name=names.SIDE_CAMERA, pos=[0.5 * p.w, -4.0, 1.0], xyaxes=[1.0, 0.0, 0.0, 0.0, 0.2, 1.0]

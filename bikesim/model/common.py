@@ -25,6 +25,7 @@ from bikesim.parameters import ParameterError
 __all__ = [
     "INTEGRATORS",
     "ModelOptions",
+    "add_builtin_texture",
     "add_floor",
     "add_joint_motor",
     "add_rolling_defaults",
@@ -77,6 +78,10 @@ class ModelOptions:
     """Control range of the pedal (rear wheel) motor, ± [N m]."""
     steer_torque_limit: float = 20.0
     """Control range of the steer motor, ± [N m]."""
+    textures: bool = True
+    """Build the skybox and the floor's checker texture (5.5 MB of the compiled model at
+    their 512² size); False gives a plain floor and sky for models that never render
+    (the environments without a render mode)."""
 
     def __post_init__(self) -> None:
         positive = (
@@ -97,6 +102,8 @@ class ModelOptions:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise ParameterError(f"{name}: must be a finite number > 0, got {value!r}")
+        if not isinstance(self.textures, bool):
+            raise ParameterError(f"textures: must be True or False, got {self.textures!r}")
         if self.integrator not in INTEGRATORS:
             raise ParameterError(
                 f"integrator: must be one of {', '.join(INTEGRATORS)}, got {self.integrator!r}"
@@ -187,21 +194,24 @@ def add_joint_motor(spec: mujoco.MjSpec, name: str, joint: str, limit: float) ->
     )
 
 
-def add_floor(spec: mujoco.MjSpec, name: str, light_height: float) -> mujoco.MjsBody:
-    """A checkered ground plane ``name`` (z = 0), head light and an overhead sun at
-    ``light_height`` [m]; returns the world body."""
+def add_builtin_texture(
+    spec: mujoco.MjSpec, name: str, kind: Any, builtin: Any, rgb1: list[float], rgb2: list[float]
+) -> None:
+    """A 512 × 512 texture ``name`` of MuJoCo's ``builtin`` pattern in two colours."""
+    spec.add_texture(name=name, type=kind, builtin=builtin, width=512, height=512, rgb1=rgb1, rgb2=rgb2)
+
+
+def add_floor(spec: mujoco.MjSpec, name: str, light_height: float, textures: bool = True) -> mujoco.MjsBody:
+    """A checkered ground plane ``name`` (z = 0; plain without ``textures``), head light and
+    an overhead sun at ``light_height`` [m]; returns the world body."""
     spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
     spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
-    spec.add_texture(
-        name="grid",
-        type=mujoco.mjtTexture.mjTEXTURE_2D,
-        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-        width=512,
-        height=512,
-        rgb1=[0.2, 0.3, 0.4],
-        rgb2=[0.1, 0.2, 0.3],
-    )
-    spec.add_material(name="grid", textures=["", "grid"], texrepeat=[1.0, 1.0], reflectance=0.1)
+    if textures:
+        flat, checker = mujoco.mjtTexture.mjTEXTURE_2D, mujoco.mjtBuiltin.mjBUILTIN_CHECKER
+        add_builtin_texture(spec, "grid", flat, checker, [0.2, 0.3, 0.4], [0.1, 0.2, 0.3])
+        spec.add_material(name="grid", textures=["", "grid"], texrepeat=[1.0, 1.0], reflectance=0.1)
+    else:
+        spec.add_material(name="grid", rgba=[0.15, 0.25, 0.35, 1.0], reflectance=0.1)
     world = spec.worldbody
     world.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05], material="grid")
     world.add_light(

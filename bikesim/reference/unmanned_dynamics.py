@@ -45,7 +45,7 @@ from bikesim.mechanism import MechanismParameters, Pose
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.mechanism_dynamics import MechanismKinematics
 from bikesim.reference.nonlinear import Pose as BicyclePose
-from bikesim.reference.nonlinear import Torques, WhippleModel, _cross, _skew
+from bikesim.reference.nonlinear import Torques, WhippleModel, _cross
 from bikesim.states import UprightState
 
 FloatArray = NDArray[np.float64]
@@ -70,18 +70,37 @@ _PLANE = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, -1.0]])
 
 
 @dataclass(frozen=True)
-class _MechanismBody:
-    """One mechanism body's kinematic terms at a state (world paper axes)."""
+class _MechanismBodies:
+    """The six mechanism bodies' kinematic terms at a state, stacked (world paper axes)."""
 
-    mass: float
+    mass: FloatArray
+    """(6,) [kg]."""
     offset: FloatArray
-    """From the rear wheel centre [m]."""
+    """(6, 3): from the rear wheel centre [m]."""
     Jv: FloatArray
+    """(6, 3, 16): centre-of-mass velocity Jacobians."""
     Jw: FloatArray
+    """(6, 3, 16): angular velocity Jacobians."""
     a_bias: FloatArray
     alpha_bias: FloatArray
     omega: FloatArray
     inertia: FloatArray
+    """(6, 3, 3): about each centre of mass, world axes."""
+
+
+def _crosses(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Row-wise a × b of (n, 3) or (3,) arrays, broadcast (``np.cross`` costs 10x this here)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _skews(r: FloatArray) -> FloatArray:
+    """(n, 3, 3): the cross-product matrices of the rows of ``r`` (``_skews(r)[k] @ b = r[k] × b``)."""
+    S = np.zeros((len(r), 3, 3))
+    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
+    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = r[:, 2], -r[:, 1], r[:, 0]
+    return S
 
 
 class UnmannedBicycleModel:
@@ -130,12 +149,16 @@ class UnmannedBicycleModel:
         M, h, G = np.zeros((16, 16)), np.zeros(16), np.zeros(16)
         M[:9, :9], h[:9], G[:9] = M9, h9, G9
 
-        for b in self._mechanism_bodies(q, qd, bpose, motion):
-            M += b.mass * b.Jv.T @ b.Jv + b.Jw.T @ b.inertia @ b.Jw
-            h += b.mass * b.Jv.T @ b.a_bias + b.Jw.T @ (
-                b.inertia @ b.alpha_bias + _cross(b.omega, b.inertia @ b.omega)
-            )
-            G += self.p.g * b.mass * b.Jv[2]
+        # Summed over the bodies and their three rows at once: Σ_k A_kᵀ B_k = A.reshape(18, 16)ᵀ …
+        b = self._mechanism_bodies(q, qd, bpose, motion)
+        Jv, Jw = b.Jv.reshape(18, 16), b.Jw.reshape(18, 16)
+        mJv = (b.mass[:, None, None] * b.Jv).reshape(18, 16)
+        IJw = (b.inertia @ b.Jw).reshape(18, 16)
+        Iw = np.einsum("kij,kj->ki", b.inertia, b.omega)
+        spin = np.einsum("kij,kj->ki", b.inertia, b.alpha_bias) + _crosses(b.omega, Iw)
+        M += Jv.T @ mJv + Jw.T @ IJw
+        h += mJv.T @ b.a_bias.reshape(18) + Jw.T @ spin.reshape(18)
+        G += self.p.g * (b.mass @ b.Jv[:, 2, :])
         k = self.mechanism
         qm, qdm = q[MECHANISM], qd[MECHANISM]
         gamma = np.concatenate([bike.constraint_bias(bpose, motion, qdb), k.closure_bias(qm, qdm)])
@@ -143,7 +166,7 @@ class UnmannedBicycleModel:
 
     def _mechanism_bodies(
         self, q: FloatArray, qd: FloatArray, bpose: BicyclePose, motion: Any
-    ) -> list[_MechanismBody]:
+    ) -> _MechanismBodies:
         """Each mechanism body's Jacobians (16 physical coordinates), bias accelerations, angular
         velocity, world inertia and world offset from the rear wheel centre (module docstring)."""
         k = self.mechanism
@@ -157,36 +180,34 @@ class UnmannedBicycleModel:
         rho = self.mount + bodies.com @ _PLANE.T  # (6, 3) in the rear frame
         r = rho @ R.T  # (6, 3) world directions from the rear wheel centre
         rates = k.rotation_rates @ qdm  # θ̇_k
-        out = []
-        for i in range(6):
-            Jv = np.zeros((3, 16))
-            Jv[:, 0:3] = np.eye(3)
-            Jv[:, :9] -= _skew(r[i]) @ Jw_B
-            Jv[:, 9:16] = RE @ bodies.jacobian[i]
-            Jw = np.zeros((3, 16))
-            Jw[:, :9] = Jw_B
-            Jw[:, 9:16] = -np.outer(n_x, k.rotation_rates[i])
-            rho_dot = RE @ (bodies.jacobian[i] @ qdm)
-            a_bias = (
-                _cross(al_B, r[i])
-                + _cross(w_B, _cross(w_B, r[i]))
-                + 2.0 * _cross(w_B, rho_dot)
-                + RE @ bodies.bias[i]
-            )
-            a3 = RE @ bodies.axis[i]
-            out.append(
-                _MechanismBody(
-                    mass=float(k.masses[i]),
-                    offset=r[i],
-                    Jv=Jv,
-                    Jw=Jw,
-                    a_bias=a_bias,
-                    alpha_bias=al_B - rates[i] * _cross(w_B, n_x),
-                    omega=w_B - rates[i] * n_x,
-                    inertia=k.alpha[i] * np.eye(3) + k.beta[i] * np.outer(a3, a3),
-                )
-            )
-        return out
+        Jv = np.zeros((6, 3, 16))
+        Jv[:, :, 0:3] = np.eye(3)
+        Jv[:, :, :9] -= _skews(r) @ Jw_B
+        Jv[:, :, 9:16] = RE @ bodies.jacobian
+        Jw = np.zeros((6, 3, 16))
+        Jw[:, :, :9] = Jw_B
+        Jw[:, :, 9:16] = -n_x[None, :, None] * k.rotation_rates[:, None, :]
+        rho_dot = (bodies.jacobian @ qdm) @ RE.T
+        a_bias = (
+            _crosses(al_B, r)
+            + _crosses(w_B, _crosses(w_B, r))
+            + 2.0 * _crosses(w_B, rho_dot)
+            + bodies.bias @ RE.T
+        )
+        a3 = bodies.axis @ RE.T
+        inertia = k.alpha[:, None, None] * np.eye(3) + k.beta[:, None, None] * (
+            a3[:, :, None] * a3[:, None, :]
+        )
+        return _MechanismBodies(
+            mass=k.masses,
+            offset=r,
+            Jv=Jv,
+            Jw=Jw,
+            a_bias=a_bias,
+            alpha_bias=al_B - rates[:, None] * _cross(w_B, n_x),
+            omega=w_B - rates[:, None] * n_x,
+            inertia=inertia,
+        )
 
     def mechanism_wrench(
         self, q: FloatArray, qd: FloatArray, qdd: FloatArray
@@ -200,15 +221,13 @@ class UnmannedBicycleModel:
         motion = self.bicycle.motion(bpose, qd[list(BICYCLE)])
         mount = bpose.R[0] @ self.mount
         g = np.array([0.0, 0.0, self.p.g])
-        force, moment = np.zeros(3), np.zeros(3)
-        for b in self._mechanism_bodies(q, qd, bpose, motion):
-            pull = b.mass * (b.Jv @ qdd[:16] + b.a_bias - g)
-            alpha = b.Jw @ qdd[:16] + b.alpha_bias
-            force -= pull
-            moment -= (
-                _cross(b.offset - mount, pull) + b.inertia @ alpha + _cross(b.omega, b.inertia @ b.omega)
-            )
-        return force, moment
+        b = self._mechanism_bodies(q, qd, bpose, motion)
+        pull = b.mass[:, None] * (b.Jv @ qdd[:16] + b.a_bias - g)
+        alpha = b.Jw @ qdd[:16] + b.alpha_bias
+        spin = np.einsum("kij,kj->ki", b.inertia, alpha) + _crosses(
+            b.omega, np.einsum("kij,kj->ki", b.inertia, b.omega)
+        )
+        return -pull.sum(axis=0), -(_crosses(b.offset - mount, pull) + spin).sum(axis=0)
 
     def accelerations(
         self,
@@ -364,7 +383,11 @@ class UnmannedReferenceSimulator:
                 qdy, qdd = model.state_derivative(qy, y[10:], torques, efforts)
                 return np.concatenate([qdy[idx], qdd[list(INDEPENDENT_SPEEDS)]])
 
-            sol = solve_ivp(f, (0.0, period), x, method="DOP853", rtol=self.rtol, atol=self.atol)
+            # One step over the hold tried first (one is what the error control takes here;
+            # scipy's own first guess costs two more evaluations at every hold).
+            sol = solve_ivp(
+                f, (0.0, period), x, method="DOP853", rtol=self.rtol, atol=self.atol, first_step=period
+            )
             if sol.status < 0:
                 raise RuntimeError(f"reference integration failed: {sol.message}")
             x = sol.y[:, -1]

@@ -75,26 +75,26 @@ a path to a trained policy's ``.zip``
 
 Batched path
 ------------
-The open-loop policies (``zero``, ``random``, a file) run on :func:`mujoco.rollout.rollout`
-(one ``MjData`` per CPU, ``nthread = os.cpu_count()``) from the FULLPHYSICS states and
-warm starts that ``env.reset(seed=seed + i)`` produces, with each action repeated over
-the env's ``frame_skip`` physics steps.  The states at the control steps are then put
-back into the env's ``MjData`` (``mj_setState``, ``mj_forward``) and the observations,
-rewards, termination and infos are computed by the env's own helpers, in the order
-``env.step`` uses (task update, reward terms, observation, fall test), so the file means
-the same as the stepping loop's.  In both contact modes the states, and hence every array,
-are bit-identical to the stepping loop's (``tests/test_rollout.py`` checks it).  MuJoCo's
-rollout freezes a trajectory at its first warning; an episode that shows a frozen or
-non-finite state before it ends is run again with the stepping loop (the JSON lists it
-under ``stepped_episodes``), so a divergence is reported exactly as ``env.step`` reports
-it.  ``batch=False`` (``--no-batch``) forces the stepping loop for every episode.
-
-The physics dominates the cost (about 10 µs per MuJoCo step of this model, 40 per control
-step), and the replay still runs the env's Python helpers once per control step (in the
-exact mode its slip speed, from :mod:`bikesim.sim.rolling`, is the largest part), so the
-batched path gains mainly by running episodes on parallel threads: on a busy 2-CPU
-machine 8 episodes × 500 steps took about the same time on both paths (1.7–1.9 s fast,
-4.3–4.8 s exact); the gain grows with the free cores.
+The open-loop policies (``zero``, ``random``, a file) run on :func:`mujoco.rollout` in
+chunks of 8 control steps that stop with the episode (:mod:`bikesim.rollout.batched`).
+Each episode is reset once (``env.reset(seed=seed + i)``), its actions are planned for the
+whole episode (the random policy's in one draw, the same numbers as ``sample()`` step by
+step), and a worker thread rolls its physics from the FULLPHYSICS state and warm start
+that the reset produced, each action repeated over the env's ``frame_skip`` physics steps,
+two chunks ahead of the replay; the chunk's ``MjData`` carries the warm start to the next
+chunk, so the chunks continue bit for bit.  Each control step's state is put back into the
+env's ``MjData`` (``mj_setState``, ``mj_forward``) and the observation, reward, termination
+and info come from the env's own :meth:`~bikesim.envs.bicycle.BicycleEnv.outcome` — the code
+``env.step`` runs, in its order — so the arrays are bit-identical to the stepping loop's
+(``tests/rollout/test_rollout.py`` checks both envs, every task, falls included).  Two
+episodes are in flight at once, in the run's env and a copy made from its spec, each with
+its own worker (``mujoco.rollout`` and ``mj_step`` release the GIL), so the physics of one
+runs while the other is replayed.  MuJoCo's rollout freezes a trajectory at its first
+warning; an episode that shows a frozen or non-finite state, or a warning, before it ends
+is run again with the stepping loop (the JSON lists it under ``stepped_episodes``), so a
+divergence is reported exactly as ``env.step`` reports it.  ``batch=False``
+(``--no-batch``) forces the stepping loop for every episode.  Its speed against the
+stepping loop: ``docs/benchmarks.md`` ("Rollouts").
 """
 
 from bikesim.rollout.errors import RolloutError, RolloutInputError

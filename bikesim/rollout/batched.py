@@ -1,4 +1,5 @@
-"""The batched path of open-loop rollouts: ``mujoco.rollout``, replayed through the env.
+"""The batched path of open-loop rollouts: ``mujoco.rollout`` in chunks that end with the
+episode, each chunk's states put through the env's own outcome.
 
 See the package docstring (:mod:`bikesim.rollout`, "Batched path") for what it does and why
 its arrays are bit-identical to the stepping loop's.
@@ -6,25 +7,32 @@ its arrays are bit-identical to the stepping loop's.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
-from collections.abc import Sequence
+from collections import deque
+from collections.abc import Generator
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from bikesim.rollout.episodes import (
-    RolloutRun,
-    action_bounds,
-    bicycle_env,
-    step_episode,
-    step_limit,
-)
+from bikesim.rollout.episodes import RolloutRun, action_bounds, bicycle_env, step_episode, step_limit
+
+if TYPE_CHECKING:
+    import mujoco
 
 FloatArray = NDArray[np.float64]
 
-#: Memory for the states of one batch of rolled-out episodes [bytes].
-BATCH_MEMORY = 256 * 2**20
+#: Control steps of a chunk: an episode's physics runs on at most AHEAD chunks past its end
+#: (rolled ahead while it was replayed); a ``mujoco.rollout`` call costs about 3 % of a chunk.
+CHUNK = 8
+#: Episodes replayed at once (each in its own env, its physics on its own worker thread).
+LANES = 2
+#: Chunks queued beyond the one being replayed.
+AHEAD = 2
 
 
 def _first_bad_step(states: FloatArray, time0: float, frame_skip: int) -> int:
@@ -43,60 +51,127 @@ def _first_bad_step(states: FloatArray, time0: float, frame_skip: int) -> int:
     return 0 if b == 0 else (b - 1) // frame_skip
 
 
-def batched_episodes(run: RolloutRun, seeds: Sequence[int]) -> None:
-    """All episodes of an open-loop policy on ``mujoco.rollout``, replayed through the env."""
-    import mujoco
-    from mujoco import rollout as mj_rollout
+class _Physics:
+    """One trajectory's physics on ``mujoco.rollout`` in a worker thread (the rollout releases
+    the GIL): its own ``MjData`` carries the warm start from one chunk to the next, so the
+    chunks continue bit for bit.  Its arrays are made here to the rollout's layout, so the
+    rollout runs without its checks (``skip_checks``: they cost 8 % of a chunk)."""
 
-    env, policy = run.env, run.policy
-    u = bicycle_env(env)
-    sim = u.sim
-    m, d = sim.model, sim.data
-    fs = u.frame_skip
-    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    nstate = mujoco.mj_stateSize(m, full)
-    limit = step_limit(env)
-    n = run.steps if limit is None else min(run.steps, limit)
-    nsub = n * fs + 1  # one more physics step shows a warning in the last one
-    low, high = action_bounds(u)
-    per_episode = 8 * nsub * (nstate + m.nu)
-    chunk = max(1, min(len(seeds), BATCH_MEMORY // per_episode))
-    datas = [mujoco.MjData(m) for _ in range(max(1, min(os.cpu_count() or 1, chunk)))]
-    run.nthread = len(datas)
-    for start in range(0, len(seeds), chunk):
-        episodes = list(range(start, min(len(seeds), start + chunk)))
-        state0 = np.empty((len(episodes), nstate))
-        warm0 = np.empty((len(episodes), m.nv))
-        plans = np.empty((len(episodes), n, len(low)))
-        for j, i in enumerate(episodes):
-            env.reset(seed=seeds[i])
-            mujoco.mj_getState(m, d, state0[j], full)
-            warm0[j] = d.qacc_warmstart
-            plans[j] = policy.plan(env, seeds[i], n)
-        clipped = np.clip(plans, low, high)
-        control = np.zeros((len(episodes), nsub, m.nu))
-        control[:, : n * fs] = np.repeat(u.control_vector(clipped), fs, axis=1)
-        states, _ = mj_rollout.rollout(m, datas, state0, control, initial_warmstart=warm0)
-        for j, i in enumerate(episodes):
-            bad = _first_bad_step(states[j], float(state0[j, 0]), fs)
-            if bad < n and (i == 0 and run.video is not None):
-                step_episode(run, i, seeds[i])  # keep the video's frames in one pass
-            elif not _replay(run, i, seeds[i], states[j], plans[j], clipped[j], bad, limit):
-                step_episode(run, i, seeds[i])
+    def __init__(self, model: mujoco.MjModel, engine: Any) -> None:
+        import mujoco
+
+        self.model, self.data, self.engine = model, mujoco.MjData(model), engine
+        self.nstate = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        self.state, self.warmstart = np.zeros((1, self.nstate)), np.zeros((1, model.nv))
+
+    def start(self, state: FloatArray, warmstart: FloatArray) -> None:
+        self.state[0], self.warmstart[0] = state, warmstart
+        self.data.warning.number[:] = 0
+
+    def chunk(self, control: FloatArray, frame_skip: int) -> tuple[FloatArray, int]:
+        """Roll ``control`` (physics steps × nu) on from the last state: the states, and the
+        first control step of the chunk a warning may have touched (``sys.maxsize`` if none)."""
+        import mujoco
+
+        nstep = len(control)
+        time0 = float(self.state[0, 0])
+        states = np.empty((1, nstep, self.nstate))
+        sensordata = np.empty((1, nstep, self.model.nsensordata))
+        self.engine.rollout(
+            [self.model],
+            [self.data],
+            self.state,
+            np.ascontiguousarray(control[None]),
+            control_spec=mujoco.mjtState.mjSTATE_CTRL.value,
+            skip_checks=True,
+            nstep=nstep,
+            initial_warmstart=self.warmstart,
+            state=states,
+            sensordata=sensordata,
+            chunk_size=1,
+        )
+        bad = _first_bad_step(states[0], time0, frame_skip)
+        if self.data.warning.number.any():  # a warning in the last step shows no frozen state
+            bad = min(bad, nstep // frame_skip - 1)
+        self.state[0], self.warmstart[0] = states[0, -1], self.data.qacc_warmstart
+        return states[0], bad
 
 
-def _replay(
-    run: RolloutRun,
-    i: int,
-    seed: int,
-    states: FloatArray,
-    plan: FloatArray,
-    clipped: FloatArray,
-    bad: int,
-    limit: int | None,
-) -> bool:
-    """Episode ``i`` from its rolled-out ``states``; False (row cleared) if it reaches a step
-    that a warning may have touched before it ends."""
+@dataclass
+class _Lane:
+    """An env that replays one episode at a time, its worker thread and its physics; an
+    episode ends only once its chunks rolled ahead are done or cancelled (:func:`_drain`)."""
+
+    run: RolloutRun
+    pool: ThreadPoolExecutor
+    physics: _Physics
+    episode: Generator[Future[Any], None, bool] | None = None
+    waiting: Future[Any] | None = None
+    index: int = -1
+
+
+def batched_episodes(run: RolloutRun, seeds: list[int]) -> None:
+    """All episodes of an open-loop policy, on :data:`LANES` lanes (the run's env and copies of
+    it made from its spec): each episode reset once in its lane's env, rolled chunk by chunk
+    by the lane's worker and replayed as the chunks come, until it ends."""
+    import gymnasium as gym
+    from mujoco import rollout
+
+    engine = rollout.Rollout(nthread=0)  # each call runs in its (worker) thread
+    order = list(enumerate(seeds))
+    if run.video is not None:
+        step_episode(run, *order.pop(0))  # its frames are drawn step by step anyway
+    copies = max(0, min(LANES, len(order), os.cpu_count() or 1) - 1)
+    envs = [run.env] + [gym.make(run.env.spec, render_mode=None) for _ in range(copies)]  # type: ignore[arg-type]
+    lanes = [
+        _Lane(
+            dataclasses.replace(run, env=env, video=None),
+            ThreadPoolExecutor(max_workers=1, thread_name_prefix="bikesim-rollout"),
+            _Physics(bicycle_env(env).sim.model, engine),
+        )
+        for env in envs
+    ]
+    run.nthread = len(lanes)
+    try:
+        for lane in lanes:
+            _next_episode(lane, order)
+        while any(lane.episode is not None for lane in lanes):
+            waiting = {lane.waiting: lane for lane in lanes if lane.waiting is not None}
+            done, _ = wait(list(waiting), return_when=FIRST_COMPLETED)
+            for future in done:
+                lane = waiting[future]
+                assert lane.episode is not None
+                try:
+                    lane.waiting = lane.episode.send(None)
+                except StopIteration as end:
+                    if not end.value:  # a warning may have touched it: the stepping loop
+                        step_episode(lane.run, lane.index, seeds[lane.index])
+                    _next_episode(lane, order)
+    finally:
+        for lane in lanes:
+            lane.pool.shutdown(cancel_futures=True)
+            if lane.run.env is not run.env:
+                lane.run.env.close()
+        engine.close()
+
+
+def _next_episode(lane: _Lane, order: list[tuple[int, int]]) -> None:
+    """Start the next episode of ``order`` on ``lane`` (or mark the lane done)."""
+    if not order:
+        lane.episode = lane.waiting = None
+        return
+    lane.index, seed = order.pop(0)
+    lane.episode = _episode(lane.run, lane.pool, lane.physics, lane.index, seed)
+    lane.waiting = next(lane.episode)
+
+
+def _episode(
+    run: RolloutRun, pool: ThreadPoolExecutor, physics: _Physics, i: int, seed: int
+) -> Generator[Future[Any], None, bool]:
+    """Episode ``i``: reset once, its actions planned, its physics rolled in chunks and each
+    control step's state put through ``env.outcome`` as ``env.step`` would.  Yields each
+    chunk's future before it takes its result; returns False (row cleared) if the episode
+    reaches a step that a warning may have touched before it ends."""
     import mujoco
 
     env, rec = run.env, run.recorder
@@ -105,29 +180,59 @@ def _replay(
     m, d = sim.model, sim.data
     fs = u.frame_skip
     full = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    obs, info = env.reset(seed=seed)  # the task's and the rng's state, as the stepping loop has them
+    limit = step_limit(env)
+    n = run.steps if limit is None else min(run.steps, limit)
+    obs, info = env.reset(seed=seed)
+    state0 = np.empty(mujoco.mj_stateSize(m, full))
+    mujoco.mj_getState(m, d, state0, full)
+    physics.start(state0, d.qacc_warmstart.copy())
+    plan = run.policy.plan(env, seed, n)
+    low, high = action_bounds(u)
+    clipped = np.clip(plan, low, high)
+    control = np.repeat(u.control_vector(clipped), fs, axis=0)
     rec.clear(i)
     rec.start(i, obs, info)
-    video = run.video if i == 0 else None
-    if video is not None:
-        video.add(env)
+    bounds = _chunks(n)
+    # AHEAD chunks queued beyond the one replayed: the worker never waits for the next.
+    pending = deque(pool.submit(physics.chunk, control[b0 * fs : b1 * fs], fs) for b0, b1 in bounds[:AHEAD])
     terminated = truncated = False
-    n = len(plan)
-    for k in range(n):
-        if k >= bad:
-            rec.clear(i)
-            return False
-        mujoco.mj_setState(m, d, states[(k + 1) * fs - 1], full)
-        d.ctrl[:] = u.control_vector(clipped[k])
-        sim.forward()
-        obs, reward, terminated, info = u.outcome(clipped[k])
-        truncated = limit is not None and k + 1 >= limit
-        rec.step(i, k, plan[k], obs, reward, info)
-        if video is not None:
-            video.add(env)
+    for c, (k0, k1) in enumerate(bounds):
+        yield pending[0]
+        states, bad = pending.popleft().result()
+        if c + AHEAD < len(bounds):
+            b0, b1 = bounds[c + AHEAD]
+            pending.append(pool.submit(physics.chunk, control[b0 * fs : b1 * fs], fs))
+        for k in range(k0, k1):
+            if k - k0 >= bad:
+                yield from _drain(pending)
+                rec.clear(i)
+                return False
+            mujoco.mj_setState(m, d, states[(k - k0 + 1) * fs - 1], full)
+            d.ctrl[:] = control[k * fs]
+            sim.forward()
+            obs, reward, terminated, info = u.outcome(clipped[k])
+            truncated = limit is not None and k + 1 >= limit
+            rec.step(i, k, plan[k], obs, reward, info)
+            if terminated or truncated:
+                break
         if terminated or truncated:
             break
+    yield from _drain(pending)
     rec.end(i, terminated, truncated)
     run.bar.update(run.steps)
     run.batched.append(i)
     return True
+
+
+def _chunks(n: int) -> list[tuple[int, int]]:
+    """[k0, k1) control-step ranges of :data:`CHUNK` steps covering n steps."""
+    return [(k, min(n, k + CHUNK)) for k in range(0, n, CHUNK)]
+
+
+def _drain(pending: deque[Future[Any]]) -> Generator[Future[Any], None, None]:
+    """Cancel the chunks rolled ahead that the episode did not need, and yield those already
+    running: the lane's env (a reset may move its cargo) and physics serve the next episode
+    only once they are done."""
+    for future in pending:
+        if not future.cancel():
+            yield future

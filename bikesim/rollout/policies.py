@@ -61,6 +61,12 @@ class RolloutPolicy:
     def plan(self, env: gym.Env, seed: int, n: int) -> FloatArray:
         """Open-loop policies: the actions of the first ``n`` steps of the episode of ``seed``."""
         self.begin(env, seed)
+        if self.name == "random" and _uniform_box(env.action_space):
+            # What n calls of Box.sample() draw (a bounded float box: uniform(low, high) each),
+            # in one call: tests/rollout/test_rollout.py holds the two equal.
+            box: Any = env.action_space
+            draws = box.np_random.uniform(box.low, box.high, size=(n, self.nu))
+            return draws.astype(box.dtype).astype(np.float64)
         return np.array([self.act(env, np.zeros(0), k) for k in range(n)]).reshape(n, self.nu)
 
     def describe(self) -> dict[str, Any]:
@@ -74,6 +80,13 @@ class RolloutPolicy:
         if self.name == "trained":
             out.update(file=self.file, sha256=self.sha256, **getattr(self.closed_loop, "describe", dict)())
         return out
+
+
+def _uniform_box(space: Any) -> bool:
+    """Whether ``space`` is a float ``Box`` bounded on both sides (Box.sample: uniform draws)."""
+    from gymnasium import spaces
+
+    return isinstance(space, spaces.Box) and space.dtype.kind == "f" and bool(space.is_bounded("both"))
 
 
 def load_action_file(path: str | Path, steps: int, nu: int) -> FloatArray:

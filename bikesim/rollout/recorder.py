@@ -46,6 +46,8 @@ class Recorder:
         self.terminated = np.zeros(episodes, dtype=bool)
         self.truncated = np.zeros(episodes, dtype=bool)
         self.info: dict[str, FloatArray] = {}
+        self._keys: tuple[str, ...] = ()
+        self._numbers: list[tuple[str, FloatArray]] = []
 
     def clear(self, i: int) -> None:
         for array in (self.times, self.observations, self.actions, self.rewards, *self.info.values()):
@@ -63,11 +65,16 @@ class Recorder:
         self.observations[i, k + 1] = obs
         self.rewards[i, k] = reward
         self.times[i, k + 1] = info["time"]
-        for key, value in info.items():
-            if isinstance(value, bool | int | float | np.bool_ | np.integer | np.floating):
-                if key not in self.info:
-                    self.info[key] = np.full((self.N, self.T), np.nan)
-                self.info[key][i, k] = float(value)
+        keys = tuple(info)
+        if keys != self._keys:  # a new layout of info (the first step, a diverged step)
+            self._keys, self._numbers = keys, []
+            for key, value in info.items():
+                if isinstance(value, bool | int | float | np.bool_ | np.integer | np.floating):
+                    if key not in self.info:
+                        self.info[key] = np.full((self.N, self.T), np.nan)
+                    self._numbers.append((key, self.info[key]))
+        for key, array in self._numbers:
+            array[i, k] = info[key]  # numbers only (the layout's types are fixed by its env)
         self.lengths[i] = k + 1
 
     def end(self, i: int, terminated: bool, truncated: bool) -> None:

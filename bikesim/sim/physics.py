@@ -79,7 +79,7 @@ class Physics:
         self._stale = True
         # Views into the data (bound once: each attribute access builds a new array).
         self._warnings = self.data.warning.number
-        self._qpos, self._qvel = self.data.qpos, self.data.qvel
+        self._qpos, self._qvel, self._xmat = self.data.qpos, self.data.qvel, self.data.xmat
 
     @property
     def timestep(self) -> float:

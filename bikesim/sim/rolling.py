@@ -42,6 +42,7 @@ callback (``native/callback.c``) computes the same; this module is its cross-che
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import mujoco
@@ -172,6 +173,39 @@ class KnifeEdgeConstraints:
             self.bias[rows] = R.T @ self.bias[rows]
             self.velocity[rows] = self.J[rows] @ qvel
             self.loop_residuals[k] = R.T @ (p_a - p_b)
+
+    def lowest_points(self, xpos: FloatArray, xmat: FloatArray) -> list[tuple[float, float, float] | None]:
+        """Each wheel's lowest rim point p [m] (the module docstring's formula, in scalar
+        arithmetic: the position-only part of :meth:`evaluate`, without its arrays), None for
+        a wheel lying flat; ``xpos``, ``xmat``: the data's (``mj_kinematics`` current)."""
+        points: list[tuple[float, float, float] | None] = []
+        for body, radius in zip(self.bodies, self.radii, strict=True):
+            _, ax, _, _, ay, _, _, az, _ = xmat[body].tolist()  # the axle: column 1
+            dx, dy, dz = az * ax, az * ay, az * az - 1.0
+            norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if norm < FLAT:
+                points.append(None)
+                continue
+            cx, cy, cz = xpos[body].tolist()
+            points.append((cx + radius * dx / norm, cy + radius * dy / norm, cz + radius * dz / norm))
+        return points
+
+    def contact_jacobian(
+        self,
+        data: mujoco.MjData,
+        points: list[tuple[float, float, float] | None],
+        out: FloatArray,
+        jacr: FloatArray,
+    ) -> FloatArray:
+        """The six wheel rows of J alone at the :meth:`lowest_points` ``points`` (the position
+        stage current; ``jacr`` a 3×nv scratch): ``out`` (6×nv) filled and returned, a wheel
+        lying flat with zero rows."""
+        for i, (body, point) in enumerate(zip(self.bodies, points, strict=True)):
+            if point is None:
+                out[3 * i : 3 * i + 3] = 0.0
+            else:
+                mujoco.mj_jac(self.model, data, out[3 * i : 3 * i + 3], jacr, np.array(point), body)
+        return out
 
     def engaged(self) -> NDArray[np.bool_]:
         """Which wheels may take part: not lying flat, contact point within

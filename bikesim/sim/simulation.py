@@ -17,11 +17,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikesim.conventions import (
+    SCALAR,
     WHEEL_ANGLE_SIGN,
-    body_rate_from_yaw_roll_pitch_rates,
     mujoco_free_joint_state,
     point_from_mujoco,
-    quat_from_yaw_roll_pitch,
     yaw_roll_pitch_from_matrix,
     yaw_roll_pitch_rates,
 )
@@ -42,6 +41,7 @@ from bikesim.sim.native import (
 from bikesim.sim.physics import Physics, SimulationDiverged
 from bikesim.sim.rolling import TYRE_GAP, KnifeEdgeConstraints
 from bikesim.sim.sampling import sample_run
+from bikesim.sim.upright import UprightPlacer
 from bikesim.states import BicycleMotion, UprightState
 
 FloatArray = NDArray[np.float64]
@@ -147,6 +147,16 @@ class Simulation(Physics):
         self.constraints = KnifeEdgeConstraints(
             m, tau, loops if exact else (), limits if exact else (), unilateral=unilateral
         )
+        self._upright = UprightPlacer(
+            m,
+            self.data,
+            self.constraints,
+            self._free_qpos,
+            self._steer_q,
+            (self._rear_v, self._steer_v, self._front_v),
+            self.params.rR,
+            self._rear_frame,
+        )
         if exact:
             # The loop closures and joint limits join the rolling constraints in the callback's
             # solve; MuJoCo's own (soft) equalities and limit rows would act after it and break
@@ -202,49 +212,7 @@ class Simulation(Physics):
         points on the ground), and the dependent velocities from the
         nonholonomic ones, given lean, steer, their rates and the speed.
         """
-        m, d = self.model, self.data
-        mujoco.mj_resetData(m, d)
-        fq = self._free_qpos
-        # Newton on (pitch, height) for the two contact heights (finite-difference Jacobian).
-        pitch, z = 0.0, self.params.rR
-        heights = self._contact_heights(state, pitch, z)
-        for _ in range(30):
-            jac = np.empty((2, 2))
-            for j, (dp, dz) in enumerate(((1e-7, 0.0), (0.0, 1e-7))):
-                jac[:, j] = (self._contact_heights(state, pitch + dp, z + dz) - heights) / 1e-7
-            dpitch, dz = np.linalg.solve(jac, -heights)
-            pitch, z = pitch + dpitch, z + dz
-            heights = self._contact_heights(state, pitch, z)
-            if np.max(np.abs(heights)) < 1e-14 or max(abs(dpitch), abs(dz)) < 1e-16:
-                break
-        if not np.max(np.abs(heights)) < 1e-12:
-            raise ParameterError(
-                f"state: no configuration with both wheels on the ground at lean {state.lean!r}, "
-                f"steer {state.steer!r}"
-            )
-        d.qpos[fq + 0 : fq + 2] = 0.0
-        # Velocities: u = (vx, vy, vz, ψ̇, φ̇, θ̇, ω_R, δ̇, ω_F); the free joint's
-        # body rate is linear in the Euler rates.  Fix φ̇, δ̇, ω_R; solve J G u = 0.
-        angles = (state.yaw, state.lean, pitch)
-        G = np.zeros((m.nv, 9))
-        G[0:3, 0:3] = np.eye(3)
-        for k in range(3):
-            rates = [0.0, 0.0, 0.0]
-            rates[k] = 1.0
-            G[3:6, 3 + k] = body_rate_from_yaw_roll_pitch_rates(angles, (rates[0], rates[1], rates[2]))
-        G[self._rear_v, 6] = G[self._steer_v, 7] = G[self._front_v, 8] = 1.0
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        d.qvel[:] = 0.0
-        self.constraints.evaluate(d)
-        JG = self.constraints.J[:6] @ G  # the rolling rows; a mechanism starts at rest
-        known = [4, 7, 6]
-        unknown = [0, 1, 2, 3, 5, 8]
-        u_known = np.array([state.lean_rate, state.steer_rate, state.speed / self.params.rR])
-        u = np.zeros(9)
-        u[known] = u_known
-        u[unknown] = np.linalg.solve(JG[:, unknown], -JG[:, known] @ u_known)
-        d.qvel[:] = G @ u
+        self._upright.place(state)
         self.forward()
 
     def set_meijaard_state(self, coordinates: FloatArray, rates: FloatArray, time: float = 0.0) -> None:
@@ -268,19 +236,6 @@ class Simulation(Physics):
         d.time = time
         self.forward()
 
-    def _contact_heights(self, state: UprightState, pitch: float, z: float) -> FloatArray:
-        self._set_pose(state.lean, state.steer, pitch, z, state.yaw)
-        mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_comPos(self.model, self.data)
-        self.constraints.evaluate(self.data)
-        return self.constraints.heights.copy()
-
-    def _set_pose(self, lean: float, steer: float, pitch: float, z: float, yaw: float = 0.0) -> None:
-        fq = self._free_qpos
-        self.data.qpos[fq + 2] = z
-        self.data.qpos[fq + 3 : fq + 7] = quat_from_yaw_roll_pitch(yaw, lean, pitch)
-        self.data.qpos[self._steer_q] = steer
-
     # -- runs -------------------------------------------------------------------------
 
     #: The sampled run (:func:`bikesim.sim.sampling.sample_run`, with this simulation).
@@ -303,13 +258,13 @@ class Simulation(Physics):
     def yaw_roll_pitch(self) -> tuple[float, float, float]:
         """Rear frame (ψ, φ, θ) [rad]."""
         self._sync()
-        return yaw_roll_pitch_from_matrix(self.data.xmat[self._rear_frame])
+        return yaw_roll_pitch_from_matrix(self._xmat[self._rear_frame].tolist())
 
     def motion(self) -> BicycleMotion:
         """Lean, steer, their rates, speed, heading, yaw rate and ground position at once
         (each as its accessor gives it)."""
         self._sync()
-        angles = yaw_roll_pitch_from_matrix(self.data.xmat[self._rear_frame])
+        angles = yaw_roll_pitch_from_matrix(self._xmat[self._rear_frame].tolist())
         yaw, lean, _ = angles
         v = self._qvel.tolist()
         yaw_rate, lean_rate, _ = yaw_roll_pitch_rates(angles, v[3:6])
@@ -349,8 +304,9 @@ class Simulation(Physics):
     def ground_position(self) -> tuple[float, float]:
         """(x, y) of the rear wheel centre in the Meijaard ground frame (y right) [m]."""
         fq = self._free_qpos
-        x, y, _ = point_from_mujoco(*self.data.qpos[fq : fq + 3].tolist())
-        return float(x), float(y)
+        mx, my, mz = self._qpos[fq : fq + 3].tolist()
+        x, y, _ = point_from_mujoco(mx, my, mz, SCALAR)
+        return x, y
 
     def forward_speed(self) -> float:
         """Rear wheel spin rate × r_R [m/s] (Meijaard's v = −θ̇_R r_R)."""

@@ -180,15 +180,21 @@ def compare_turn(
             torque -= float(gain @ (x - target))
         s.data.ctrl[steer_motor] = torque
 
-    def contact_speed(s: Simulation) -> float:
-        s.constraints.evaluate(s.data)
-        v = s.constraints.point_velocities[0]
-        return math.hypot(v[0], v[1])
-
     per = max(1, round(0.001 / sim.timestep))  # a 1 ms control period, in steps
     n_settle, n_total = round(settle / sim.timestep), round((settle + average) / sim.timestep)
     periods = -(-n_total // per)
     period = per * sim.timestep
+    # Sample j follows the period that started at step (j − 1) × per: average those from n_settle on.
+    first = -(-n_settle // per) + 1
+    settled = slice(first, None)
+
+    def contact_speed(s: Simulation) -> float:
+        if s.time < (first - 0.5) * period:  # not averaged: the rolling rows cost 5x the step
+            return math.nan
+        s.constraints.evaluate(s.data)
+        v = s.constraints.point_velocities[0]
+        return math.hypot(v[0], v[1])
+
     run = sim.run(
         None,
         periods * period,
@@ -198,8 +204,6 @@ def compare_turn(
         period=period,
         measure={"yaw_rate": lambda s: s.yaw_roll_pitch_rates()[0], "contact_speed": contact_speed},
     )
-    # Sample j follows the period that started at step (j − 1) × per: average those from n_settle on.
-    settled = slice(-(-n_settle // per) + 1, None)
     yaw_rates = run.measured["yaw_rate"][settled]
     samples = np.column_stack(
         [

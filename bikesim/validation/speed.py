@@ -194,3 +194,46 @@ def idle_cores(seconds: float = 1.0) -> float:
     if first is None or second is None or second[1] == first[1]:
         return max(0.0, cpus - os.getloadavg()[0])
     return cpus * (second[0] - first[0]) / (second[1] - first[1])
+
+
+def reset_seconds(env: Any, count: int = 200, seed: int = 0) -> float:
+    """Wall seconds per ``env.reset()``: seeded once, then ``count`` resets, as a training
+    loop calls them after its episodes."""
+    env.reset(seed=seed)
+    start = time.perf_counter()
+    for _ in range(count):
+        env.reset()
+    return (time.perf_counter() - start) / count
+
+
+def resident_bytes_per_env(make: Callable[[], Any], count: int = 20) -> float:
+    """Resident memory [bytes] that each env made by ``make()`` and reset adds to the process
+    (its resident set from ``/proc/self/statm``, before and after ``count`` envs; NaN where
+    that file is missing)."""
+
+    def resident() -> float:
+        try:
+            with open("/proc/self/statm", encoding="ascii") as f:
+                return float(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+        except OSError:
+            return float("nan")
+
+    make().close()  # imports, caches and the native library, once
+    before = resident()
+    envs = [make() for _ in range(count)]
+    for env in envs:
+        env.reset(seed=0)
+    grown = resident() - before
+    for env in envs:
+        env.close()
+    return grown / count
+
+
+def evaluations_per_second(evaluate: Callable[[], Any], seconds: float) -> float:
+    """How many times per wall second ``evaluate()`` runs, over about ``seconds``."""
+    evaluate()
+    count, start = 0, time.perf_counter()
+    while (elapsed := time.perf_counter() - start) < seconds:
+        evaluate()
+        count += 1
+    return count / elapsed

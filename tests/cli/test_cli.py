@@ -435,8 +435,9 @@ def test_simulate_mujoco_exact_matches_reference(capsys: pytest.CaptureFixture[s
     assert np.max(np.abs(np.asarray(sim["steer"]) - np.asarray(ref["steer"]))) < 1e-6
     assert np.max(np.abs(np.asarray(sim["yaw"]) - np.asarray(ref["yaw"]))) < 1e-6
     assert np.max(np.abs(np.asarray(sim["speed"]) - np.asarray(ref["speed"]))) < 1e-6
-    # Both conserve energy, with the same zero (the floor).
-    assert np.max(np.abs(np.asarray(sim["energy"]) - np.asarray(ref["energy"]))) < 1e-6
+    # Both conserve energy, with the same zero (the floor): MuJoCo's RK4 at the envs' 5 ms to
+    # within 7e-10 of it.
+    assert np.max(np.abs(np.asarray(sim["energy"]) - np.asarray(ref["energy"]))) < 1e-9 * ref["energy"][0]
     assert np.ptp(ref["energy"]) < 1e-8 * ref["energy"][0]
     # The kick leans the bicycle right first (Meijaard et al. 2007, Fig. 4).
     assert max(ref["lean"][:20]) > 0.01
@@ -494,8 +495,18 @@ def test_simulate_text(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_simulate_sample_is_a_multiple_of_the_timestep(capsys: pytest.CaptureFixture[str]) -> None:
     argv = ["simulate", "--params", "benchmark", "--source", "mujoco", "--speed", "5", "--duration", "0.01"]
-    data = run_json(capsys, [*argv, "--sample", "0.0025"])
+    data = run_json(capsys, [*argv, "--mode", "fast", "--sample", "0.0025"])  # fast: 0.25 ms
     assert len(data["t"]) == 5 and data["t"][-1] == pytest.approx(0.01, abs=1e-15)
+    assert main([*argv, "--sample", "0.0025"]) == 2  # the default, exact at the envs' 5 ms
+    assert "not a multiple of the MuJoCo timestep 0.005 s" in capsys.readouterr().err
+
+
+def test_simulate_defaults_to_the_envs_exact_mode_and_step(capsys: pytest.CaptureFixture[str]) -> None:
+    default = run_json(capsys, [*FIG4, "--source", "mujoco"])
+    exact = [*FIG4, "--source", "mujoco", "--mode", "exact", "--timestep", "0.005"]
+    assert default == run_json(capsys, exact)
+    reference = run_json(capsys, [*FIG4, "--source", "reference"])
+    assert np.max(np.abs(np.asarray(default["lean"]) - np.asarray(reference["lean"]))) < 1e-8
 
 
 # -- compare ----------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -18,10 +19,14 @@ from bikesim.cli import main
 from bikesim.envs.bicycle import BicycleEnv
 from bikesim.envs.defaults import BICYCLE
 from bikesim.envs.observations import OBSERVATION
+from bikesim.envs.scenarios import SCENARIOS
+from bikesim.envs.tasks import TASKS
 from bikesim.rollout import RolloutInputError, run_rollouts, write_rollouts
 from bikesim.rollout import batched as batched_module
 from bikesim.rollout import files as files_module
 from bikesim.rollout import video as video_module
+from bikesim.rollout.batched import CHUNK
+from bikesim.rollout.policies import RolloutPolicy
 
 OBS_DIM = len(OBSERVATION)
 NU = 2
@@ -289,6 +294,43 @@ def test_batched_equals_stepping_through_a_fall() -> None:
     batched, stepped = run_rollouts(**args), run_rollouts(**args, batch=False)
     assert np.all(batched.arrays["lengths"] < 200)
     assert_same_arrays(batched.arrays, stepped.arrays)
+
+
+@pytest.mark.parametrize("env_id", ["bikesim/Bicycle-v0", "bikesim/UnmannedBicycle-v1"])
+@pytest.mark.parametrize("task", TASKS)
+def test_batched_equals_stepping_with_random_actions(env_id: str, task: str) -> None:
+    """Random actions fall within the first chunks: the chunks stop with the episode, two
+    episodes are in flight, and every array equals the stepping loop's bit for bit."""
+    args: dict[str, Any] = dict(
+        env_id=env_id, env_kwargs={"task": task}, policy="random", episodes=5, steps=160
+    )
+    batched, stepped = run_rollouts(**args, seed=3), run_rollouts(**args, seed=3, batch=False)
+    assert batched.metadata["batched_episodes"] == [0, 1, 2, 3, 4]
+    assert batched.arrays["terminated"].any() and (batched.arrays["lengths"] > 2 * CHUNK).any()
+    assert_same_arrays(batched.arrays, stepped.arrays)
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_batched_equals_stepping_in_the_unmanned_scenarios(name: str) -> None:
+    """The scenarios with pushes or a speed loop (applied between steps) are stepped."""
+    kwargs = dict(SCENARIOS[name].env_kwargs)
+    args: dict[str, Any] = dict(
+        env_id="bikesim/UnmannedBicycle-v1", env_kwargs=kwargs, policy="random", episodes=3, steps=60
+    )
+    batched, stepped = run_rollouts(**args, seed=5), run_rollouts(**args, seed=5, batch=False)
+    batchable = "pushes" not in kwargs and not kwargs.get("speed_hold", False)
+    assert batched.metadata["batched_episodes"] == ([0, 1, 2] if batchable else [])
+    assert_same_arrays(batched.arrays, stepped.arrays)
+
+
+def test_random_plan_is_what_sample_draws_step_by_step() -> None:
+    for env_id in ("bikesim/Bicycle-v0", "bikesim/UnmannedBicycle-v1"):
+        env = gym.make(env_id)
+        nu = env.action_space.shape[0]  # type: ignore[index]
+        plan = RolloutPolicy("random", open_loop=True, nu=nu).plan(env, 7, 50)
+        env.action_space.seed(7)
+        steps = [np.asarray(env.action_space.sample(), dtype=np.float64) for _ in range(50)]
+        np.testing.assert_array_equal(plan, np.array(steps))
 
 
 def test_first_bad_step_marks_frozen_and_reset_states() -> None:

@@ -54,8 +54,8 @@ def test_corrupt_cached_library_is_rebuilt(tmp_path: Path, monkeypatch: pytest.M
     monkeypatch.delenv("CC", raising=False)
     path = build.library_path()
     path.write_bytes(b"not a shared library")
-    callback = build.native_callback.__wrapped__()  # uncached: load, fail, rebuild, load
-    assert callback is not None
+    library = build.native_library.__wrapped__()  # uncached: load, fail, rebuild, load
+    assert library.bikesim_control is not None and library.bikesim_upright_pose is not None
     assert path.read_bytes()[:4] == b"\x7fELF" or path.stat().st_size > 1000
 
 
@@ -85,4 +85,4 @@ def test_a_cached_library_that_is_not_the_one_built_is_never_loaded(
         subprocess.run([cc, "-shared", "-fPIC", str(source), "-o", str(path)], check=True)
     assert build.library_path() == path
     assert path.read_bytes() == good  # rebuilt before anything loaded it
-    assert build.native_callback.__wrapped__() is not None
+    assert build.native_library.__wrapped__().bikesim_control is not None

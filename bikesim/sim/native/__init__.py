@@ -1,6 +1,6 @@
-"""bikesim's native control callback: its C source (``callback.c``: the exact mode's
-constraints and the unmanned bicycle's mechanism servo) and the code that compiles, caches and
-installs it (:mod:`.build`)."""
+"""bikesim's native code: its C sources (``callback.c``: the exact mode's constraints and the
+unmanned bicycle's mechanism servo; ``upright.c``: the upright start of a reset) and the code
+that compiles, caches, loads and installs them (:mod:`.build`)."""
 
 from bikesim.sim.native.build import (
     ENGAGED,
@@ -14,6 +14,7 @@ from bikesim.sim.native.build import (
     knife_edge_size,
     limited_joints,
     native_callback,
+    native_upright,
 )
 
 __all__ = [
@@ -28,4 +29,5 @@ __all__ = [
     "knife_edge_size",
     "limited_joints",
     "native_callback",
+    "native_upright",
 ]

@@ -33,6 +33,9 @@ import mujoco
 from bikesim.sim.rolling import ENGAGE_HEIGHT, FLAT, KnifeEdgeConstraints
 
 SOURCE = Path(__file__).resolve().parent / "callback.c"
+#: The sources compiled into the one library: the callback, and the upright start of every
+#: reset (``upright.c``; :mod:`bikesim.sim.upright`).
+SOURCES = (SOURCE, SOURCE.with_name("upright.c"))
 CALLBACK = "bikesim_control"
 #: Slots of ``mjData.userdata`` the callback needs (``BIKESIM_USERDATA`` in ``callback.c``).
 USERDATA = 16
@@ -105,9 +108,8 @@ def _mujoco_library() -> Path:
 
 def _target() -> Path:
     lib = _mujoco_library()
-    key = hashlib.sha256(SOURCE.read_bytes() + mujoco.__version__.encode() + str(lib).encode()).hexdigest()[
-        :16
-    ]
+    sources = b"".join(source.read_bytes() for source in SOURCES)
+    key = hashlib.sha256(sources + mujoco.__version__.encode() + str(lib).encode()).hexdigest()[:16]
     return _cache_dir() / f"callback-{key}{sysconfig.get_config_var('SHLIB_SUFFIX') or '.so'}"
 
 
@@ -150,7 +152,7 @@ def _compile(target: Path) -> None:
     with tmp_dir as tmp:
         out = Path(tmp) / target.name
         include = str(lib.parent / "include")
-        cmd = [compiler, "-O2", "-shared", "-fPIC", "-I", include, str(SOURCE), "-o", str(out),
+        cmd = [compiler, "-O2", "-shared", "-fPIC", "-I", include, *map(str, SOURCES), "-o", str(out),
                str(lib), f"-Wl,-rpath,{lib.parent}", "-lm"]  # fmt: skip
         try:
             result = subprocess.run(cmd, capture_output=True, text=True, check=False)
@@ -185,13 +187,13 @@ def library_path() -> Path:
 
 
 @cache
-def native_callback() -> Any:
-    """The C ``mjcb_control`` function (loaded once per process).  A cached library that is not
-    the one built (truncated, zeroed, replaced: :func:`library_path` checks its digest) or
-    does not load is rebuilt once; failures name their stage (cache, compile or load)."""
+def native_library() -> ctypes.CDLL:
+    """The compiled library (loaded once per process).  A cached library that is not the one
+    built (truncated, zeroed, replaced: :func:`library_path` checks its digest) or does not
+    load is rebuilt once; failures name their stage (cache, compile or load)."""
     path = library_path()
     try:
-        lib = ctypes.CDLL(str(path))
+        return ctypes.CDLL(str(path))
     except OSError:  # verified, yet it does not load (e.g. built for another platform)
         try:
             path.unlink()
@@ -202,17 +204,37 @@ def native_callback() -> Any:
             ) from None
         _compile(path)
         try:
-            lib = ctypes.CDLL(str(path))
+            return ctypes.CDLL(str(path))
         except OSError as exc:
             raise NativeBuildError(
                 f"load: the freshly built native callback {str(path)!r} does not load: {exc}"
             ) from None
+
+
+def _function(name: str) -> Any:
     try:
-        return getattr(lib, CALLBACK)
+        return getattr(native_library(), name)
     except AttributeError:
         raise NativeBuildError(
-            f"load: the native callback {str(path)!r} has no function {CALLBACK}"
+            f"load: the native callback {str(library_path())!r} has no function {name}"
         ) from None
+
+
+@cache
+def native_callback() -> Any:
+    """The C ``mjcb_control`` function (:func:`native_library`)."""
+    return _function(CALLBACK)
+
+
+@cache
+def native_upright() -> tuple[Any, Any]:
+    """The C functions of the upright start, ``bikesim_upright_pose`` and
+    ``bikesim_upright_velocity`` (``upright.c``), typed for pointer arguments."""
+    pose, velocity = _function("bikesim_upright_pose"), _function("bikesim_upright_velocity")
+    pointer = ctypes.c_void_p
+    pose.argtypes, pose.restype = [pointer] * 4, ctypes.c_int
+    velocity.argtypes, velocity.restype = [pointer] * 6, ctypes.c_int
+    return pose, velocity
 
 
 def install_native_callback() -> None:
