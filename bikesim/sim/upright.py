@@ -41,6 +41,26 @@ from bikesim.states import UprightState
 
 FloatArray = NDArray[np.float64]
 
+#: The parameters of ``native/upright.c``: (name, size) of each field, in order; its offsets
+#: are the C enum ``UP_*`` (checked equal by ``tests/sim/test_upright.py``).
+UPRIGHT_LAYOUT: tuple[tuple[str, int], ...] = (
+    ("free", 1),  # the free joint's qpos address
+    ("steer", 1),  # the steer hinge's qpos address
+    ("rear", 1),  # the rear wheel body
+    ("front", 1),  # the front wheel body
+    ("radii", 2),  # rear, front [m]
+    ("z0", 1),  # the starting height [m]
+    ("steer_angle", 1),  # [rad]
+    ("q0", 4),  # heading and lean: the frame's quaternion at zero pitch
+    ("converged", 1),
+    ("on_ground", 1),
+    ("flat", 1),
+)
+#: Where each field of :data:`UPRIGHT_LAYOUT` starts.
+UPRIGHT_OFFSETS = {name: sum(n for _, n in UPRIGHT_LAYOUT[:i]) for i, (name, _) in enumerate(UPRIGHT_LAYOUT)}
+#: The parameters' length.
+UPRIGHT_SIZE = sum(n for _, n in UPRIGHT_LAYOUT)
+
 #: Newton stops once both heights are below this [m] (or a step below 1e-16) ...
 CONVERGED = 1e-14
 #: ... and fails unless they are below this [m].
@@ -80,25 +100,16 @@ class UprightPlacer:
         self._points: list[tuple[float, float, float] | None] = [None, None]
         self._jacr = np.zeros((3, model.nv))
         self._native = _native_functions()
-        rear_radius, front_radius = constraints.radii
-        self._prm = np.array(
-            [
-                free_qpos,
-                steer_qpos,
-                *constraints.bodies,
-                rear_radius,
-                front_radius,
-                rR,
-                0.0,
-                1.0,
-                0.0,
-                0.0,
-                0.0,
-                CONVERGED,
-                ON_GROUND,
-                FLAT,
-            ]
-        )  # fmt: skip  (the parameters of upright.c)
+        self._prm = np.zeros(UPRIGHT_SIZE)
+        fields: dict[str, list[float]] = {
+            "free": [free_qpos], "steer": [steer_qpos], "rear": [constraints.bodies[0]],
+            "front": [constraints.bodies[1]], "radii": list(constraints.radii), "z0": [rR],
+            "converged": [CONVERGED], "on_ground": [ON_GROUND], "flat": [FLAT],
+        }  # fmt: skip
+        for name, value in fields.items():
+            self._prm[UPRIGHT_OFFSETS[name] : UPRIGHT_OFFSETS[name] + len(value)] = value
+        self._steer_at = UPRIGHT_OFFSETS["steer_angle"]
+        self._q0_at = slice(UPRIGHT_OFFSETS["q0"], UPRIGHT_OFFSETS["q0"] + 4)
         self._out = np.zeros(6)
         self._given = np.zeros(3)
         # The addresses the C functions take, found once (each lookup costs a microsecond).
@@ -137,8 +148,8 @@ class UprightPlacer:
         """:meth:`_solve_pose` in C (``bikesim_upright_pose``): the pitch [rad]."""
         assert self._native is not None
         prm = self._prm
-        prm[7] = state.steer
-        prm[8:12] = quat_from_yaw_roll_pitch(state.yaw, state.lean, 0.0, SCALAR)
+        prm[self._steer_at] = state.steer
+        prm[self._q0_at] = quat_from_yaw_roll_pitch(state.yaw, state.lean, 0.0, SCALAR)
         if self._native[0](*self._pose_args) != 0:
             raise _off_the_ground(state)
         return yaw_roll_pitch_from_matrix(self._xmat[self._frame].tolist())[2]

@@ -17,10 +17,11 @@
  * rates): the six rolling rows J G u = 0 solved for the unknowns (Gaussian elimination with
  * partial pivoting), J the point Jacobian at each lowest rim point.
  *
- * The parameters (prm), built by bikesim/sim/upright.py:
+ * The parameters (prm), built by bikesim/sim/upright.py (UPRIGHT_LAYOUT, whose offsets are
+ * the UP_* enum below, checked equal by test):
  *
- *      [free_qposadr, steer_qposadr, rear_body, front_body, rear_radius, front_radius,
- *       z0, steer, q0[4], converged, on_ground, flat]
+ *      [free_qposadr, steer_qposadr, rear_body, front_body, radius[2], z0, steer, q0[4],
+ *       converged, on_ground, flat]
  */
 #include <math.h>
 #include <mujoco/mujoco.h>
