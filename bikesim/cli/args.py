@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, NoReturn
 
+from bikesim.envs.defaults import BICYCLE
 from bikesim.mechanism import MechanismParameters
 from bikesim.parameters import PRESETS, SPEED_MAX, ParameterError, WhippleParameters
 from bikesim.sim.modes import MODES
@@ -355,7 +356,7 @@ def add_mujoco_options(sub: argparse.ArgumentParser) -> None:
     add_mode_option(
         sub,
         "MuJoCo contact mode: fast (soft contacts) or exact (knife-edge constraints); "
-        "default fast; --source mujoco only",
+        "default exact, the envs' (within 1e-9 of the reference's eigenvalues); --source mujoco only",
     )
     sub.add_argument(
         "--method",
@@ -372,4 +373,4 @@ def mujoco_options(args: argparse.Namespace) -> tuple[str, str]:
         for option in ("mode", "method"):
             if getattr(args, option, None) is not None:
                 raise UsageError(f"argument --{option}: applies only to --source mujoco")
-    return args.mode or "fast", getattr(args, "method", None) or DEFAULT_METHOD
+    return args.mode or BICYCLE.mode, getattr(args, "method", None) or DEFAULT_METHOD

@@ -206,7 +206,7 @@ def _simulate_mujoco(args: argparse.Namespace, p: WhippleParameters, mode: str, 
 
 def _cmd_simulate(args: argparse.Namespace) -> str:
     named: NamedParameters = args.params
-    mode = mujoco_options(args)[0] if args.mode is not None else BICYCLE.mode
+    mode, _ = mujoco_options(args)
     n = _sample_count(args.duration, args.sample)
     _check_steer_torque(args.steer_torque)
     if args.timestep is not None and args.source == "reference":

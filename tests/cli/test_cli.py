@@ -208,14 +208,21 @@ def test_eig_mujoco_exact_matches_reference(capsys: pytest.CaptureFixture[str]) 
     assert_close_relative(values, eigenvalues(BENCHMARK, [3.0, 5.0]), rtol=1e-8)
 
 
-def test_eig_mujoco_defaults_fast_step(capsys: pytest.CaptureFixture[str]) -> None:
+def test_eig_mujoco_defaults_to_the_exact_mode_and_the_step_map(capsys: pytest.CaptureFixture[str]) -> None:
     data = run_json(capsys, ["eig", "--params", "benchmark", "--source", "mujoco", "--speeds", "5"])
-    assert (data["mode"], data["method"]) == ("fast", "step")  # the one default, as in table
+    assert (data["mode"], data["method"]) == ("exact", "step")  # the envs' mode
     values = as_complex(data["eigenvalues"])
     assert values.shape == (1, 4)
     # Sorted by real, then imaginary part.
     keys = [(z.real, z.imag) for z in values[0]]
     assert keys == sorted(keys)
+    # The knife edge: within 1e-9 of the reference (measured 1.4e-10 at 5 m/s).
+    assert_close_relative(values, eigenvalues(BENCHMARK, [5.0]), rtol=1e-9)
+
+
+def test_eig_mujoco_fast_mode_is_close_to_the_knife_edge(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["eig", "--params", "benchmark", "--source", "mujoco", "--mode", "fast", "--speeds", "5"]
+    values = as_complex(run_json(capsys, argv)["eigenvalues"])
     # The soft contacts are close to, not equal to, the knife edge (measured 1.1e-3 at 5 m/s).
     assert_close_relative(values, eigenvalues(BENCHMARK, [5.0]), rtol=3e-3)
 
