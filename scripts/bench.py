@@ -17,7 +17,7 @@ cores are printed either way.  Then, around the step (:func:`around_the_step`, i
 interleaved rounds): reset time against Hopper-v5's, memory per env, batched rollouts
 against the ``env.step`` loop with random and zero actions, the reference's state
 derivative evaluations per second, and (unless ``--no-compare``) the wall time of each
-``bikesim compare`` run.  Writes ``docs/benchmarks.md`` and
+``bikesim compare`` run and of the Fig. 4 ``simulate`` run on both sources.  Writes ``docs/benchmarks.md`` and
 ``docs/results/bench.json``.
 """
 
@@ -144,21 +144,30 @@ def rollout_seconds(env_id: str, policy: str, batch: bool, episodes: int, steps:
     return time.perf_counter() - start, int(result.arrays["lengths"].sum())
 
 
-#: The regression commands timed (``--compare``): parameter set, mode.
-COMPARES = (("benchmark", "fast"), ("benchmark", "exact"), ("unmanned", "fast"), ("unmanned", "exact"))
+#: The commands timed (``--compare``): the regression report per parameter set and mode, and
+#: the Fig. 4 run of ``simulate`` on both sources at their defaults.
+FIG4_RUN = ("--params", "benchmark", "--speed", "4.6", "--lean-rate", "0.5", "--duration", "5", "--json")
+COMMANDS: tuple[tuple[str, ...], ...] = (
+    *(("compare", "--params", p, "--mode", m) for p in ("benchmark", "unmanned") for m in ("fast", "exact")),
+    ("simulate", "--source", "reference", *FIG4_RUN),
+    ("simulate", "--source", "mujoco", *FIG4_RUN),
+)
 
 
-def compare_seconds() -> list[dict[str, Any]]:
-    """Wall seconds of ``bikesim compare --params P --mode M`` (a fresh process each, once: a
-    run takes seconds to a minute), and whether it passed."""
+def command_seconds() -> list[dict[str, Any]]:
+    """Wall seconds of each of :data:`COMMANDS` (``bikesim ...``, a fresh process each, once: a
+    run takes seconds to a minute), and whether it exited 0."""
     rows = []
-    for params, mode in COMPARES:
-        command = [sys.executable, "-m", "bikesim", "compare", "--params", params, "--mode", mode]
+    for args in COMMANDS:
         start = time.perf_counter()
-        done = subprocess.run(command, capture_output=True, text=True, check=False)
+        done = subprocess.run(
+            [sys.executable, "-m", "bikesim", *args], capture_output=True, text=True, check=False
+        )
         seconds = time.perf_counter() - start
-        rows.append({"params": params, "mode": mode, "seconds": seconds, "passed": done.returncode == 0})
-        print(f"compare --params {params} --mode {mode}: {seconds:.1f} s")
+        rows.append(
+            {"command": "bikesim " + " ".join(args), "seconds": seconds, "passed": done.returncode == 0}
+        )
+        print(f"{rows[-1]['command']}: {seconds:.1f} s")
     return rows
 
 
@@ -281,7 +290,7 @@ def run(rounds: int, seconds: float, compare: bool = True) -> dict[str, Any]:
     for env in envs.values():
         env.close()
     around = around_the_step(rounds, seconds)
-    around["compare"] = compare_seconds() if compare else []
+    around["commands"] = command_seconds() if compare else []
     return {
         "machine": f"{platform.machine()} ({platform.processor() or 'unknown CPU'})",
         "cpus": os.cpu_count(),
@@ -437,20 +446,21 @@ def around_markdown(r: dict[str, Any]) -> list[str]:
         lines.append(
             f"| `{row['function']}` | {row['per_s']:,.0f} ({row['per_s_min']:,.0f}–{row['per_s_max']:,.0f}) |"
         )
-    if r["compare"]:
+    if r["commands"]:
         lines += [
             "",
-            "## The regression command",
+            "## Commands",
             "",
-            "`bikesim compare --params P --mode M`, one run each in a fresh process (wall seconds, "
-            "start-up included).",
+            "One run each in a fresh process (wall seconds, start-up included): the regression "
+            "report per parameter set and mode, and the Fig. 4 run (5 s) on both sources at "
+            "their defaults (MuJoCo: the exact mode at 5 ms).",
             "",
-            "| params | mode | seconds | passed |",
-            "|---|---|---:|---|",
+            "| command | seconds | exit 0 |",
+            "|---|---:|---|",
         ]
-        for row in r["compare"]:
+        for row in r["commands"]:
             passed = "yes" if row["passed"] else "NO"
-            lines.append(f"| {row['params']} | {row['mode']} | {row['seconds']:.1f} | {passed} |")
+            lines.append(f"| `{row['command']}` | {row['seconds']:.1f} | {passed} |")
     return lines
 
 
@@ -460,7 +470,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--seconds", type=float, default=0.3, help="wall time of one measurement [s]")
-    parser.add_argument("--no-compare", action="store_true", help="skip timing `bikesim compare`")
+    parser.add_argument("--no-compare", action="store_true", help="skip timing the bikesim commands")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmarks.md")
     parser.add_argument("--json", type=Path, default=ROOT / "docs" / "results" / "bench.json")
     args = parser.parse_args(argv)

@@ -36,6 +36,9 @@ from bikesim.reference.turn_points import point_path
 ROOT = Path(__file__).resolve().parent.parent
 KINEMATIC = ("radius_c", "height_c", "pitch_deg")
 DYNAMIC = ("yaw_rate", "speed_c", "steer_torque")
+#: Table 2's other columns: point c's velocity in the body frame and the wheel rates (dynamics:
+#: they scale with the speed).
+MORE_DYNAMIC = ("v_x", "v_y", "v_z", "rear_wheel_rate", "front_wheel_rate")
 HALF_UNIT = 5e-4  # Table 1's positions and r [m], and Table 2's steer [deg]: 3 decimals
 
 
@@ -46,6 +49,7 @@ def row(table: ChenTable1, lean_deg: float, steer_deg: float) -> dict[str, float
         solver = SteadyTurnSolver(table.parameters())
     turn = solver.solve(lean=math.radians(lean_deg), steer=math.radians(steer_deg))
     c = point_path(solver, turn, table.point_c())
+    vx, vy, vz = (3.6 * v for v in c.velocity_frame)  # km/h, as printed
     return {
         "radius_c": c.radius,
         "height_c": c.height,
@@ -53,6 +57,13 @@ def row(table: ChenTable1, lean_deg: float, steer_deg: float) -> dict[str, float
         "yaw_rate": turn.yaw_rate,
         "speed_c": c.speed,
         "steer_torque": turn.steer_torque,
+        "v_x": vx,
+        "v_y": vy,
+        "v_z": vz,
+        "rear_wheel_rate": abs(turn.rear_wheel_rate),
+        "front_wheel_rate": abs(turn.front_wheel_rate),
+        "alpha_r_deg": math.degrees(turn.contact_angle_rear),
+        "alpha_f_deg": math.degrees(turn.contact_angle_front),
     }
 
 
@@ -78,7 +89,7 @@ def kinematic_tolerance(lean_deg: float, steer_deg: float) -> dict[str, float]:
 
 
 def printed(lean: int) -> dict[str, float]:
-    p = published.CHEN2005_TABLE2[lean]
+    p = {**published.CHEN2005_TABLE2[lean], **published.CHEN2005_TABLE2_WHEELS[lean]}
     return {**p, "speed_c": math.sqrt(p["v_x"] ** 2 + p["v_y"] ** 2 + p["v_z"] ** 2) / 3.6}
 
 
@@ -87,7 +98,7 @@ def compare() -> dict[int, Any]:
     for lean in published.CHEN2005_TABLE2:
         steer = published.CHEN2005_TABLE2[lean]["steer_deg"]
         ours = row(TABLE1, lean, steer)
-        sensitivity: dict[str, float] = dict.fromkeys(DYNAMIC, 0.0)
+        sensitivity: dict[str, float] = dict.fromkeys(DYNAMIC + MORE_DYNAMIC, 0.0)
         for variant in (
             dataclasses.replace(TABLE1, I_A=(0.376, *TABLE1.I_A[1:])),
             dataclasses.replace(TABLE1, I_A=(1.0, *TABLE1.I_A[1:])),
@@ -95,7 +106,7 @@ def compare() -> dict[int, Any]:
             dataclasses.replace(TABLE1, I_A_xz=-0.07),
         ):
             other = row(variant, lean, steer)
-            for key in DYNAMIC:
+            for key in DYNAMIC + MORE_DYNAMIC:
                 sensitivity[key] = max(sensitivity[key], abs(other[key] - ours[key]))
         rows[lean] = {
             "bikesim": ours,
@@ -152,8 +163,161 @@ def report(rows: dict[int, Any]) -> str:
         + f"), and his radius of c with it; over all rows the yaw rate is within "
         f"{100 * worst['yaw_rate']:.2f} %, the speed of c within {100 * worst['speed_c']:.2f} % and the "
         f"radius of c within {100 * worst['radius_c']:.2f} % of the printed values.  The steer torque, a "
-        "small difference of large terms, is not reproduced (it depends on what Table 1 does not show "
-        "legibly, and on the reading of its signs).",
+        "small difference of large terms, is not reproduced, and no physical inertia of the body — "
+        "what Table 1 does not show legibly — reproduces it (the fit below).",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def more_columns_section(rows: dict[int, Any]) -> str:
+    """Table 2's columns beyond lean, steer, yaw rate, speed, height, pitch, torque and radius:
+    point c's velocity in the body frame, the wheel rates and the contact angles."""
+    lines = [
+        "",
+        "## The other columns",
+        "",
+        "Point c's velocity in the body frame (x forward, y right, z down, leaned and pitched with it; "
+        "km/h), each wheel's rate relative to its carrier (rad/s; the seed's alternating signs are "
+        "the extraction's) and the contact angles (deg: in each wheel plane, from the carrier's z "
+        "axis to the contact point).  Printed / bikesim (difference); the velocities and rates "
+        "scale with the speed, so they follow its −0.8 to +0.1 %.",
+        "",
+        "| lean [deg] | v_x | v_y | v_z | rear wheel rate | front wheel rate | α_r: printed / bikesim "
+        "(Chen's own −θ) | α_s: bikesim (seed text) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    words = published.CHEN2005_TABLE2_ALPHA_S_TEXT
+    for lean, r in rows.items():
+        ours, pr = r["bikesim"], r["printed"]
+
+        def rel(key: str, ours: dict[str, float] = ours, pr: dict[str, float] = pr) -> str:
+            return f"{pr[key]:.3f} / {ours[key]:.3f} ({100 * (abs(ours[key]) / abs(pr[key]) - 1):+.1f} %)"
+
+        lines.append(
+            f"| {lean} | {rel('v_x')} | {rel('v_y')} | {rel('v_z')} | {rel('rear_wheel_rate')} | "
+            f"{rel('front_wheel_rate')} | {pr['alpha_r_deg']:.3f} / {ours['alpha_r_deg']:.3f} "
+            f"({-pr['pitch_deg']:.3f}) | {ours['alpha_f_deg']:.3f} |"
+        )
+    gaps = {
+        lean: abs(abs(r["printed"]["alpha_r_deg"]) - abs(r["bikesim"]["alpha_r_deg"]))
+        for lean, r in rows.items()
+    }
+    own = {
+        lean: abs(abs(r["printed"]["alpha_r_deg"]) - abs(r["printed"]["pitch_deg"]))
+        for lean, r in rows.items()
+    }
+    lines += [
+        "",
+        "For a knife-edge wheel the rear contact angle is the pitch with its sign turned (the "
+        "contact point lies straight below the rear axle in the wheel plane), as the reference has it "
+        "to round-off.  Chen's α_r column agrees with the reference's exact pitch to "
+        + ", ".join(f"{gaps[lean]:.3f}°" for lean in rows)
+        + " (in magnitude; his sign is the opposite, at 25° the seed shows no minus), while his own "
+        "pitch column departs from his α_r by "
+        + ", ".join(f"{own[lean]:.3f}°" for lean in rows)
+        + ": the table is inconsistent with itself there, and its pitch column is the one that is "
+        "off.  The front contact angle's row has lost digits in the seed "
+        f"(`{words}`); the reference's values are given beside it unread.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+#: Body A's x-x moment and xz product the fits may take [kg m²]: every tensor with the read
+#: I_yy = 1.934 and I_zz = 1.558 that a rigid body can have (positive, the triangle
+#: inequality of its principal moments), through Ixz = s √(I_yy² − (I_xx − I_zz)²) / 2.
+def _inertia(x: np.ndarray) -> tuple[float, float]:
+    Iyy, Izz = TABLE1.I_A[1], TABLE1.I_A[2]
+    ixx = float(x[0])
+    return ixx, float(x[1]) * math.sqrt(max(0.0, Iyy**2 - (ixx - Izz) ** 2)) / 2.0
+
+
+def _with_inertia(ixx: float, ixz: float) -> ChenTable1:
+    return dataclasses.replace(TABLE1, I_A=(ixx, *TABLE1.I_A[1:]), I_A_xz=ixz)
+
+
+def _fit(residuals: Any) -> tuple[np.ndarray, Any]:
+    from scipy.optimize import least_squares
+
+    Iyy, Izz = TABLE1.I_A[1], TABLE1.I_A[2]
+    best = None
+    for start in ((0.5, 0.0), (1.5, 0.5), (3.0, -0.5)):
+        fit = least_squares(residuals, start, bounds=([Iyy - Izz, -1.0], [Iyy + Izz, 1.0]), diff_step=1e-4)
+        if best is None or fit.cost < best.cost:
+            best = fit
+    assert best is not None
+    return best.x, best
+
+
+def inertia_fit_section() -> str:
+    """Body A's illegible I_xx and I_xz fitted to the printed steer torques (least squares over
+    every physical tensor), then checked on the yaw rates and speeds; and the other way round."""
+    leans = list(published.CHEN2005_TABLE2)
+    pr = {lean: printed(lean) for lean in leans}
+
+    def rows_at(x: np.ndarray) -> dict[int, dict[str, float]]:
+        table = _with_inertia(*_inertia(x))
+        return {lean: row(table, lean, pr[lean]["steer_deg"]) for lean in leans}
+
+    def torques(got: dict[int, dict[str, float]]) -> list[float]:
+        return [got[lean]["steer_torque"] - pr[lean]["steer_torque"] for lean in leans]
+
+    def speeds(got: dict[int, dict[str, float]]) -> list[float]:
+        return [got[lean][key] / pr[lean][key] - 1 for lean in leans for key in ("yaw_rate", "speed_c")]
+
+    def jacobian(measure: Any, ixx: float, ixz: float, h: float = 1e-4) -> np.ndarray:
+        """∂ residuals / ∂ (I_xx, I_xz) by central differences."""
+
+        def at(a: float, b: float) -> np.ndarray:
+            table = _with_inertia(a, b)
+            return np.array(measure({lean: row(table, lean, pr[lean]["steer_deg"]) for lean in leans}))
+
+        return np.column_stack([(at(ixx + h, ixz) - at(ixx - h, ixz)) / (2 * h),
+                                (at(ixx, ixz + h) - at(ixx, ixz - h)) / (2 * h)])  # fmt: skip
+
+    lines = [
+        "",
+        "## Body A's illegible inertia, fitted",
+        "",
+        "I_xx and I_xz of body A (Table 1 shows neither legibly) fitted by least squares over every "
+        "tensor a rigid body can have with the read I_yy = 1.934 and I_zz = 1.558 kg m² "
+        "(I_xx from 0.376 to 3.492 kg m², I_xz within the triangle inequality of the principal "
+        "moments), from several starts.  Conditioning: the singular values of the residuals' Jacobian "
+        "in (I_xx, I_xz) at the fit.",
+        "",
+        "| fitted to | I_xx, I_xz [kg m²] | residuals | σ_max / σ_min of the Jacobian | "
+        "the columns not fitted, at the fit |",
+        "|---|---|---|---|---|",
+    ]
+    fits: list[dict[str, list[float]]] = []
+    for name, measure, check in (
+        ("the 4 steer torques [N m]", torques, speeds),
+        ("the 4 yaw rates and 4 speeds of c (relative)", speeds, torques),
+    ):
+        x, fit = _fit(lambda x, measure=measure: measure(rows_at(x)))
+        ixx, ixz = _inertia(x)
+        sv = np.linalg.svd(jacobian(measure, ixx, ixz), compute_uv=False)
+        cond = f"{sv[0]:.2g} / {sv[-1]:.2g}"
+        other = check(rows_at(x))
+        fits.append({"residuals": list(fit.fun), "sigma": list(sv)})
+        fitted = ", ".join(f"{v:+.3g}" for v in fit.fun)
+        unused = ", ".join(f"{v:+.3g}" for v in other)
+        lines.append(f"| {name} | {ixx:.3f}, {ixz:+.3f} | {fitted} | {cond} | {unused} |")
+    span = TABLE1.I_A[1] + TABLE1.I_A[2] - (TABLE1.I_A[1] - TABLE1.I_A[2])  # I_xx's physical range
+    torque_fit, speed_fit = fits
+    worst = max(torque_fit["residuals"], key=abs)
+    lines += [
+        "",
+        f"No physical inertia of body A brings the steer torques near the printed ones: the best fit "
+        f"leaves {worst:+.3f} N m in its worst row (the printed torques are at most "
+        f"{max(abs(pr[lean]['steer_torque']) for lean in leans):.3f} N m), and the torques move by at "
+        f"most {torque_fit['sigma'][0]:.2g} N m per kg m² of inertia (the Jacobian's largest "
+        f"singular value; ≈ {torque_fit['sigma'][0] * span:.2g} N m across the {span:.2f} kg m² that "
+        f"I_xx may span) — the other direction is all but blind ({torque_fit['sigma'][1]:.1g}).  The "
+        f"yaw rates and speeds are blinder still ({speed_fit['sigma'][0]:.1g} per kg m²): their "
+        "offsets of up to 0.9 % are not the inertia's either.  So Table 2's torque column, and the "
+        "rates' sub-percent offsets, are inconsistent with Table 1 as read whatever its illegible "
+        "entries are; the kinematic columns, which no inertia touches, agree (above).  The torques "
+        "would need other masses or positions, or another definition of the torque.",
     ]
     return "\n".join(lines) + "\n"
 
@@ -268,7 +432,7 @@ def main() -> int:
     (out / "chen2005_table2.json").write_text(
         json.dumps({str(k): v for k, v in rows.items()}, indent=2) + "\n"
     )
-    text = report(rows) + fig8_section()
+    text = report(rows) + more_columns_section(rows) + inertia_fit_section() + fig8_section()
     (out / "chen2005_table2.md").write_text(text)
     print(text)
     figures()

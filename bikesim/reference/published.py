@@ -375,8 +375,22 @@ CHEN2005_TABLE2: dict[int, dict[str, float]] = {
     25: {"steer_deg": 41.731, "yaw_rate": 1.798, "v_x": 6.61, "v_y": 2.065, "v_z": -1.065,
          "height_c": 0.747, "pitch_deg": -0.562, "steer_torque": -0.0010, "radius_c": 1.0745},
 }  # fmt: skip
+#: Table 2's wheel rates [rad/s] (rear ψ̇_r, front ψ̇_f, each relative to its carrier) and the
+#: rear contact angle α_r [deg], as the seed shows them: ``9 051 --8 772 8 289 --7 608``,
+#: ``9 390 --9 574 10148 --11085`` — one wheel turning one way at every lean, so the
+#: alternating "--" are read as the extraction's, and the magnitudes kept — and
+#: ``--0 178 --034t --0452 0366``.  The front contact angle's row (``I 1 787 7 615 1 450
+#: 7 355``) has lost digits and is not read.
+CHEN2005_TABLE2_WHEELS: dict[int, dict[str, float]] = {
+    10: {"rear_wheel_rate": 9.051, "front_wheel_rate": 9.390, "alpha_r_deg": -0.178},
+    15: {"rear_wheel_rate": 8.772, "front_wheel_rate": 9.574, "alpha_r_deg": -0.341},
+    20: {"rear_wheel_rate": 8.289, "front_wheel_rate": 10.148, "alpha_r_deg": -0.452},
+    25: {"rear_wheel_rate": 7.608, "front_wheel_rate": 11.085, "alpha_r_deg": 0.366},
+}
+#: The front contact angle's row as the seed shows it (not read: see above).
+CHEN2005_TABLE2_ALPHA_S_TEXT = "I 1 787 7 615 1 450 7 355"
 #: Decimals printed per column of CHEN2005_TABLE2 (v_x: 3, except 2 at 20° and 25°).
 CHEN2005_TABLE2_DECIMALS = {
     "steer_deg": 3, "yaw_rate": 3, "v_x": 3, "v_y": 3, "v_z": 3, "height_c": 3, "pitch_deg": 3,
-    "steer_torque": 4, "radius_c": 4,
+    "steer_torque": 4, "radius_c": 4, "rear_wheel_rate": 3, "front_wheel_rate": 3, "alpha_r_deg": 3,
 }  # fmt: skip

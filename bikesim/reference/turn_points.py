@@ -30,6 +30,9 @@ class PointPath:
     """Its height above the ground [m]."""
     speed: float
     """Its speed along the circle, radius × |ψ̇| [m/s]."""
+    velocity_frame: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Its velocity in the rear frame's axes (x forward, y right, z down, leaned and pitched
+    with the frame) [m/s]: Chen et al.'s (v_x, v_y, v_z) of point c (Table 2)."""
 
 
 def point_path(solver: SteadyTurnSolver, turn: SteadyTurn, point: ArrayLike) -> PointPath:
@@ -45,4 +48,7 @@ def point_path(solver: SteadyTurnSolver, turn: SteadyTurn, point: ArrayLike) -> 
         return PointPath(radius=float("inf"), height=height, speed=turn.speed)
     centre = path_centre(*solver.contact_point(q, qd), yaw_rate)
     radius = float(np.linalg.norm(position[:2] - centre))
-    return PointPath(radius=radius, height=height, speed=radius * abs(yaw_rate))
+    # Horizontal, about the vertical axis through the centre: ω × (p − centre), ω = (0, 0, ψ̇).
+    velocity = yaw_rate * np.array([-(position[1] - centre[1]), position[0] - centre[0], 0.0])
+    vx, vy, vz = (rear_frame.T @ velocity).tolist()
+    return PointPath(radius=radius, height=height, speed=radius * abs(yaw_rate), velocity_frame=(vx, vy, vz))

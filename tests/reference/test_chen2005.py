@@ -59,3 +59,24 @@ def test_fig8_the_radius_depends_on_the_speed_as_well_as_the_steer() -> None:
     small = [solver.solve(steer=math.radians(2.0), speed=v).radius_rear for v in (2.0, 5.0)]
     kinematic = CHEN2005.w / (math.radians(2.0) * math.cos(CHEN2005.lam))
     assert all(r == pytest.approx(kinematic, rel=0.05) for r in small)
+
+
+def test_table2_other_columns_follow_the_speed_and_the_rear_contact_angle_is_minus_the_pitch() -> None:
+    """Point c's velocity in the body frame and the wheel rates within the speed's sub-percent
+    offset (a few per cent for the small components); Chen's α_r within 0.015° of the exact
+    pitch, which is −α_R in the reference identically, while his own pitch column is not."""
+    script = _script()
+    worst_own = 0.0
+    for lean, entry in published.CHEN2005_TABLE2.items():
+        ours, printed = script.row(TABLE1, lean, entry["steer_deg"]), script.printed(lean)
+        assert ours["alpha_r_deg"] == pytest.approx(-ours["pitch_deg"], abs=1e-12)
+        assert abs(abs(printed["alpha_r_deg"]) - ours["alpha_r_deg"]) < 0.015
+        worst_own = max(worst_own, abs(abs(printed["alpha_r_deg"]) - abs(printed["pitch_deg"])))
+        for key, rel in (("v_x", 0.01), ("rear_wheel_rate", 0.01), ("front_wheel_rate", 0.03)):
+            assert abs(ours[key]) == pytest.approx(abs(printed[key]), rel=rel), (lean, key)
+        for key in ("v_y", "v_z"):
+            assert abs(ours[key]) == pytest.approx(abs(printed[key]), rel=0.05), (lean, key)
+        assert math.hypot(ours["v_x"], ours["v_y"], ours["v_z"]) == pytest.approx(
+            3.6 * ours["speed_c"], rel=1e-12
+        )
+    assert worst_own > 0.15  # his pitch column departs from his α_r by 0.196° at 25°
