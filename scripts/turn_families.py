@@ -10,6 +10,9 @@ Followed by pseudo-arclength continuation in the reference (:mod:`bikesim.refere
   at the capsize bifurcation and ends in an unstable static equilibrium, frame upright and the
   front wheel almost perpendicular;
 * the hands-free turns through the one at a lean of 50°, both ways;
+* Basu-Mandal et al.'s handlebar-reversed hands-free family, from the capsize bifurcation of
+  straight running with the handlebar turned round (δ = π) — they describe it ending with the
+  front wheel steered straight and the bicycle spinning infinitely fast while lying flat;
 * the turns held by a steer torque at 5 m/s (inside the benchmark's self-stable speed range)
   over the lean, and at a lean of 10° over the speed.
 
@@ -33,10 +36,19 @@ import matplotlib.pyplot as plt
 
 from bikesim.parameters import BENCHMARK
 from bikesim.reference.steady_turn import SteadyTurn, SteadyTurnSolver
-from bikesim.reference.turn_family import TurnContinuation, TurnFamily
+from bikesim.reference.turn_family import (
+    TurnContinuation,
+    TurnFamily,
+    capsize_speed,
+    reversed_hands_free_family,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "results"
+
+
+#: The handlebar-reversed family's name (its steer is drawn less 180°).
+REVERSED = "hands-free, handlebar reversed, from its capsize bifurcation (lean 1°, growing)"
 
 
 def _describe(turn: SteadyTurn) -> str:
@@ -58,6 +70,7 @@ def families(solver: SteadyTurnSolver) -> dict[str, TurnFamily]:
     out["hands-free through lean 50°, lean shrinking"] = hands_free.follow(
         at50, False, steps=300, along="lean"
     )
+    out[REVERSED] = reversed_hands_free_family(solver, start_lean=math.radians(1.0), steps=300)
     at5 = solver.solve(speed=5.0, lean=math.radians(0.5))
     out["held at 5 m/s, over the lean"] = TurnContinuation(solver, "speed", 5.0, "lean").follow(
         at5, increasing=True, steps=300
@@ -71,9 +84,11 @@ def families(solver: SteadyTurnSolver) -> dict[str, TurnFamily]:
 
 def plot(found: dict[str, TurnFamily], path: Path) -> None:
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
-    for (name, family), colour in zip(found.items(), ("C0", "C1", "C1", "C2", "C3"), strict=True):
+    for (name, family), colour in zip(found.items(), ("C0", "C1", "C1", "C4", "C2", "C3"), strict=True):
         lean = [math.degrees(x) for x in family.values("lean")]
-        steer = [math.degrees(x) for x in family.values("steer")]
+        turned = 180.0 if name == REVERSED else 0.0
+        steer = [math.degrees(x) - turned for x in family.values("steer")]
+        name = name + " (steer − 180°)" if turned else name
         speed = [float(x) for x in family.values("speed")]
         label = name if "shrinking" not in name else None
         pairs: tuple[tuple[list[float], list[float]], ...] = ((speed, lean), (speed, steer), (lean, steer))
@@ -132,6 +147,10 @@ def main() -> int:
     held10 = found["held at lean 10°, over the speed"].stable_ranges()
     stable5 = " and ".join(f"{math.degrees(a):.2f}°–{math.degrees(b):.2f}°" for a, b in held5) or "nowhere"
     stable10 = " and ".join(f"{a:.3g}–{b:.3g} m/s" for a, b in held10) or "nowhere"
+    rev = found[REVERSED]
+    rev_stable = " and ".join(f"{a:.3g}–{b:.3g} m/s" for a, b in rev.stable_ranges()) or "no speed"
+    forward_speed, _ = capsize_speed(solver, "forward")
+    reversed_speed, reversed_ratio = capsize_speed(solver, "reversed")
     lines += [
         "",
         "The first family is Basu-Mandal et al. (2007)'s handlebar-forward family as their abstract "
@@ -141,14 +160,31 @@ def main() -> int:
         f"(v {end.speed:.3g} m/s) with the frame upright (lean {math.degrees(end.lean):.2f}°) and the front "
         f"wheel steered {math.degrees(end.steer):.1f}°, unstable throughout. The family through 50° runs "
         "from lying flat at ever higher speed on a circle of ≈ 3.3 m to rest with the front wheel "
-        "across the frame (steer → 89°). Neither hands-free family has a stable stretch here. Held by "
+        "across the frame (steer → 89°). Neither handlebar-forward hands-free family has a stable "
+        "stretch here. Held by "
         f"a steer torque, the turns at 5 m/s are stable for leans of {stable5}, those at a lean of 10° "
         f"for speeds of {stable10}.",
         "",
         "MuJoCo's exact mode holds the middle stable member of the lean-10° family with its steer "
         'torque and no feedback: `bikesim compare` rows "family lean 10 deg" '
-        "(`bikesim.validation.regression.family_member_rows`). Not yet here (issue #24): "
-        "Basu-Mandal's other two families (handlebar reversed) and Chen's Table 2 in all its columns.",
+        "(`bikesim.validation.regression.family_member_rows`).",
+        "",
+        "**The handlebar-reversed family.** Straight running with the handlebar turned round (δ = π) "
+        f"has its own capsize bifurcation, at {reversed_speed:.6f} m/s with dδ/dφ = {reversed_ratio:.5f} "
+        "(`bikesim.reference.turn_family.capsize_speed`, where the static lean–steer Jacobian is "
+        f"singular; the same search gives {forward_speed:.11f} m/s for the handlebar forward, the "
+        "published 6.02426201538836). Its hands-free family, followed from a lean of 1°: "
+        + ", ".join(f"{rev.turns[i + 1].speed:.3f} m/s" for i in rev.folds)
+        + f" are its folds in speed, it is stable for {rev_stable}, and it ends with the lean at the "
+        f"{math.degrees(rev.turns[-1].lean):.0f}° bound, the front wheel steered "
+        f"{math.degrees(rev.turns[-1].steer) - 180:.2f}° from straight (reversed), at "
+        f"{rev.turns[-1].speed:.1f} m/s and still speeding up, on a circle of "
+        f"{rev.turns[-1].radius_rear:.2f} m — as Basu-Mandal et al. describe it: the front wheel "
+        "steered straight and the bicycle spinning infinitely fast while lying flat. They report "
+        "small stable sections in two of their three families; here this family has one and the "
+        "handlebar-forward hands-free turns none among the turns sampled. Not yet here (issue #24): "
+        "their third family, which crosses from the handlebar "
+        "forward to reversed through a steer of 90°.",
     ]
     (OUT / "turn_families.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

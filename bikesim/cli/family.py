@@ -55,6 +55,12 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
     family.add_argument(
         "--steps", type=int_arg(1), default=200, metavar="N", help=f"at most N turns (<= {MAX_FAMILY_STEPS})"
     )
+    family.add_argument(
+        "--reversed-handlebar",
+        action="store_true",
+        help="with --hands-free and --start-lean: Basu-Mandal's family with the handlebar turned round, "
+        "from its capsize bifurcation off straight running at steer 180 deg",
+    )
     family.add_argument("--plot", default=None, metavar="FILE.png", help="also draw the family (matplotlib)")
 
 
@@ -77,7 +83,7 @@ def _start(args: argparse.Namespace) -> tuple[str, float]:
 
 def _cmd_family(args: argparse.Namespace) -> CommandResult:
     from bikesim.reference.steady_turn import NoSteadyTurn, SteadyTurnSolver
-    from bikesim.reference.turn_family import TurnContinuation
+    from bikesim.reference.turn_family import TurnContinuation, reversed_hands_free_family
 
     named: NamedParameters = args.params
     if args.steps > MAX_FAMILY_STEPS:
@@ -94,12 +100,24 @@ def _cmd_family(args: argparse.Namespace) -> CommandResult:
             f"argument --start-{start_name}: the family holds the {start_name}; start from another"
         )
     solver = SteadyTurnSolver(named.params)
-    try:
-        first = solver.solve(**{fixed: value, start_name: start_value})
-    except NoSteadyTurn as exc:
-        return CommandResult("", 1, f"no first turn: {exc}")
-    continuation = TurnContinuation(solver, fixed, value, parameter)
-    family = continuation.follow(first, increasing=not args.decreasing, steps=args.steps, along=start_name)
+    if args.reversed_handlebar:
+        if not args.hands_free or start_name != "lean" or args.decreasing:
+            raise UsageError(
+                "argument --reversed-handlebar: goes with --hands-free and --start-lean (the lean growing)"
+            )
+        try:
+            family = reversed_hands_free_family(solver, start_value, steps=args.steps)
+        except ValueError as exc:
+            return CommandResult("", 1, f"no first turn: {exc}")
+    else:
+        try:
+            first = solver.solve(**{fixed: value, start_name: start_value})
+        except NoSteadyTurn as exc:
+            return CommandResult("", 1, f"no first turn: {exc}")
+        continuation = TurnContinuation(solver, fixed, value, parameter)
+        family = continuation.follow(
+            first, increasing=not args.decreasing, steps=args.steps, along=start_name
+        )
     if args.plot is not None:
         _plot(family, args.plot, named.spec)
     turns = [{k: json_value(v) for k, v in t.as_dict().items()} for t in family.turns]
@@ -127,7 +145,8 @@ def _cmd_family(args: argparse.Namespace) -> CommandResult:
             f"{t['steer_torque']:.5f}",
         ]
         rows.append([*cells, f"{t['radius_rear']:.4g}", "yes" if t["stable"] else "no"])
-    held = {"steer_torque": "T_delta = 0 (hands-free)", "lean": f"lean {args.lean!r} deg",
+    reversed_ = ", handlebar reversed" if args.reversed_handlebar else ""
+    held = {"steer_torque": f"T_delta = 0 (hands-free){reversed_}", "lean": f"lean {args.lean!r} deg",
             "speed": f"speed {args.speed!r} m/s"}[fixed]  # fmt: skip
     header = [
         f"A family of steady turns of the nonlinear reference, {held}; parameters {named.spec}",

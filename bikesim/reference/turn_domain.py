@@ -6,7 +6,8 @@ wheel whose centre lies below the ground (the contact on its upper half), a whee
 onto the ground (negative normal force), a frame lying on the ground.  A root is physical
 when
 
-* |δ| < π/2 (steer wrapped to (−π, π]);
+* |δ| < π/2 (steer wrapped to (−π, π]) — or, for the handlebar turned round
+  (``handlebar="reversed"``, Basu-Mandal et al. 2007's second family), |δ| > π/2;
 * each wheel's centre is above the ground (the contact direction e points down, e_z > 0);
 * each normal force is positive;
 * every body's centre of mass is above the ground (z < 0: the frame does not touch it).
@@ -48,11 +49,22 @@ def normal_forces(
     return -float(lam[0]), -float(lam[2])
 
 
-def domain_violation(model: WhippleModel, q: FloatArray, qd: FloatArray, steer_torque: float) -> str | None:
-    """Why the state (q, q̇) under ``steer_torque`` is not a physical steady turn, or None."""
+#: The two halves of the steer circle a steady turn may lie in.
+HANDLEBARS = ("forward", "reversed")
+
+
+def domain_violation(
+    model: WhippleModel, q: FloatArray, qd: FloatArray, steer_torque: float, handlebar: str = "forward"
+) -> str | None:
+    """Why the state (q, q̇) under ``steer_torque`` is not a physical steady turn with the
+    handlebar ``forward`` (|δ| < 90°) or ``reversed`` (|δ| > 90°), or None."""
     steer = math.remainder(float(q[DELTA]), math.tau)
-    if abs(steer) >= math.pi / 2:
+    if handlebar == "forward" and abs(steer) >= math.pi / 2:
         return f"the steer angle {math.degrees(steer):.4g} deg is beyond ±90 deg"
+    if handlebar == "reversed" and abs(steer) <= math.pi / 2:
+        return (
+            f"the steer angle {math.degrees(steer):.4g} deg is within ±90 deg (the handlebar is not reversed)"
+        )
     pose = model.pose(q)
     for name, (e, _) in zip(("rear", "front"), pose.contact_dirs, strict=True):
         if e[2] <= 0.0:

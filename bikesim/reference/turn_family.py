@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from scipy.optimize import root
 
 from bikesim.reference.steady_turn import QUANTITIES, SteadyTurn, SteadyTurnSolver
-from bikesim.reference.turn_domain import domain_violation
+from bikesim.reference.turn_domain import HANDLEBARS, domain_violation
 
 FloatArray = NDArray[np.float64]
 
@@ -50,6 +50,8 @@ BOUNDS = {
     "speed": (1e-3, 100.0),
     "steer_torque": (-1000.0, 1000.0),
 }
+#: The steer's bounds with the handlebar turned round: within 89° of π.
+REVERSED_STEER = (math.radians(91.0), math.radians(269.0))
 
 
 @dataclass(frozen=True)
@@ -90,13 +92,21 @@ class TurnFamily:
 class TurnContinuation:
     """Follows a family of steady turns of one bicycle (module docstring)."""
 
-    def __init__(self, solver: SteadyTurnSolver, fixed: str, value: float, parameter: str) -> None:
+    def __init__(
+        self, solver: SteadyTurnSolver, fixed: str, value: float, parameter: str, handlebar: str = "forward"
+    ) -> None:
         if fixed not in QUANTITIES or parameter not in QUANTITIES or parameter == fixed:
             raise ValueError(
                 f"turn family: fixed and parameter must be two different ones of {', '.join(QUANTITIES)}, "
                 f"got {fixed!r} and {parameter!r}"
             )
+        if handlebar not in HANDLEBARS:
+            raise ValueError(
+                f"turn family: handlebar must be one of {', '.join(HANDLEBARS)}, got {handlebar!r}"
+            )
         self.solver, self.fixed, self.value, self.parameter = solver, fixed, float(value), parameter
+        self.handlebar = handlebar
+        self._bounds = {**BOUNDS, "steer": REVERSED_STEER} if handlebar == "reversed" else BOUNDS
         self.free = [k for k in QUANTITIES if k != fixed]
         self._w = np.array([1.0 / _SCALE[k] for k in self.free])
 
@@ -138,11 +148,11 @@ class TurnContinuation:
         """None for a physical turn within the bounds, else why not."""
         v = self._values(y)
         for k in self.free:
-            low, high = BOUNDS[k]
+            low, high = self._bounds[k]
             if not low <= v[k] <= high:
                 return f"{k} left its bounds [{low:g}, {high:g}] ({v[k]:.6g})"
         q, qd = self.solver.state(v["lean"], v["steer"], v["speed"])
-        return domain_violation(self.solver.model, q, qd, v["steer_torque"])
+        return domain_violation(self.solver.model, q, qd, v["steer_torque"], self.handlebar)
 
     # -- following ----------------------------------------------------------------------
 
@@ -200,3 +210,55 @@ def hands_free_family(
     first = solver.solve(lean=start_lean, steer_torque=0.0)
     continuation = TurnContinuation(solver, "steer_torque", 0.0, "speed")
     return continuation.follow(first, increasing=increasing_lean, steps=steps, along="lean")
+
+
+def capsize_speed(
+    solver: SteadyTurnSolver, handlebar: str = "forward", speeds: tuple[float, float] = (0.2, 30.0)
+) -> tuple[float, float]:
+    """(v, dδ/dφ): the speed at which hands-free turns branch off straight running with the
+    handlebar ``forward`` (δ = 0: the capsize speed of the linear model) or ``reversed``
+    (δ = π), and the direction they leave in — where the static lean–steer Jacobian of
+    (φ̈, δ̈) at zero rates is singular, found by bracketing over ``speeds`` and ``brentq``."""
+    from scipy.optimize import brentq
+
+    base = 0.0 if handlebar == "forward" else math.pi
+
+    def jacobian(v: float, h: float = 1e-6) -> FloatArray:
+        columns = []
+        for d_lean, d_steer in ((h, 0.0), (0.0, h)):
+            plus = solver.accelerations(d_lean, base + d_steer, v, 0.0)[:2]
+            minus = solver.accelerations(-d_lean, base - d_steer, v, 0.0)[:2]
+            columns.append((plus - minus) / (2 * h))
+        return np.column_stack(columns)
+
+    grid = np.linspace(*speeds, 120)
+    dets = [float(np.linalg.det(jacobian(float(v)))) for v in grid]
+    for a, b, da, db in zip(grid[:-1], grid[1:], dets[:-1], dets[1:], strict=True):
+        if da * db < 0.0:
+            v = float(brentq(lambda v: float(np.linalg.det(jacobian(v))), a, b, xtol=1e-14))
+            null = np.linalg.svd(jacobian(v))[2][-1]
+            return v, float(null[1] / null[0])
+    raise ValueError(f"turn family: no capsize speed with the handlebar {handlebar} in {speeds} m/s")
+
+
+def reversed_hands_free_family(
+    solver: SteadyTurnSolver, start_lean: float = 0.01, steps: int = 200
+) -> TurnFamily:
+    """Basu-Mandal et al.'s (2007) handlebar-reversed hands-free family: from the capsize
+    bifurcation of straight running with the handlebar turned round (:func:`capsize_speed`),
+    its first turn solved at ``start_lean`` [rad], followed with the lean growing."""
+    speed, ratio = capsize_speed(solver, "reversed")
+
+    def residual(x: FloatArray) -> FloatArray:
+        return solver.accelerations(start_lean, float(x[0]), float(x[1]), 0.0)[:2]
+
+    sol = root(residual, [math.pi + ratio * start_lean, speed], method="hybr", options={"xtol": 1e-14})
+    if float(np.max(np.abs(residual(sol.x)))) > 1e-10:  # (hybr may say it made no progress from a good guess)
+        raise ValueError(
+            f"turn family: no reversed hands-free turn near the capsize speed at lean {start_lean!r}"
+        )
+    first = solver.describe(
+        {"lean": start_lean, "steer": float(sol.x[0]), "speed": float(sol.x[1]), "steer_torque": 0.0}
+    )
+    continuation = TurnContinuation(solver, "steer_torque", 0.0, "speed", handlebar="reversed")
+    return continuation.follow(first, increasing=True, steps=steps, along="lean")

@@ -14,7 +14,12 @@ import pytest
 from bikesim.cli import main
 from bikesim.parameters import BENCHMARK
 from bikesim.reference.steady_turn import SteadyTurnSolver
-from bikesim.reference.turn_family import TurnContinuation, hands_free_family
+from bikesim.reference.turn_family import (
+    TurnContinuation,
+    capsize_speed,
+    hands_free_family,
+    reversed_hands_free_family,
+)
 
 CAPSIZE_SPEED, INCIPIENT_STEER_PER_LEAN = 6.02426201538836, 0.288314754613974
 
@@ -92,3 +97,33 @@ def test_the_cli_follows_a_family(capsys, tmp_path) -> None:
     assert "give exactly one of --start-lean" in capsys.readouterr().err
     assert main(["family", "--params", "benchmark", "--lean", "5", "--start-lean", "5"]) == 2
     assert "the family holds the lean" in capsys.readouterr().err
+    reversed_ = ["family", "--params", "benchmark", "--hands-free", "--reversed-handlebar"]
+    assert main([*reversed_, "--start-lean", "1", "--steps", "3", "--json"]) == 0
+    turns = json.loads(capsys.readouterr().out)["turns"]
+    assert len(turns) == 4 and all(t["steer_deg"] > 180.0 for t in turns)
+    assert main([*reversed_, "--start-speed", "5"]) == 2
+    assert "--reversed-handlebar: goes with --hands-free and --start-lean" in capsys.readouterr().err
+
+
+def test_the_capsize_bifurcation_is_where_the_static_jacobian_is_singular(solver) -> None:
+    """The search for the branch point of straight running gives, with the handlebar forward,
+    the linear model's capsize speed and incipient direction to their printed digits."""
+    speed, ratio = capsize_speed(solver, "forward")
+    assert speed == pytest.approx(CAPSIZE_SPEED, abs=1e-9)
+    assert ratio == pytest.approx(INCIPIENT_STEER_PER_LEAN, rel=1e-9)
+
+
+def test_the_handlebar_reversed_family_ends_lying_flat_spinning_fast(solver) -> None:
+    """Basu-Mandal et al. (2007): a handlebar-reversed family leaves its capsize bifurcation and
+    ends with the front wheel steered straight, the bicycle lying flat and ever faster."""
+    speed, _ = capsize_speed(solver, "reversed")
+    family = reversed_hands_free_family(solver, start_lean=math.radians(1.0), steps=300)
+    first, last = family.turns[0], family.turns[-1]
+    assert first.speed == pytest.approx(speed, rel=1e-4) and speed > CAPSIZE_SPEED
+    assert all(abs(math.remainder(t.steer, math.tau)) > math.pi / 2 for t in family.turns)
+    assert all(t.residual < 1e-9 for t in family.turns[::10])
+    assert "lean left its bounds" in family.ended and math.degrees(last.lean) > 88.9
+    assert abs(math.degrees(last.steer) - 180.0) < 0.5 and last.speed > 40.0
+    assert len(family.folds) == 2 and family.stable_ranges()  # a stable stretch near 5 m/s
+    with pytest.raises(ValueError, match="handlebar must be one of forward, reversed"):
+        TurnContinuation(solver, "steer_torque", 0.0, "speed", handlebar="sideways")
