@@ -9,7 +9,9 @@ Followed by pseudo-arclength continuation in the reference (:mod:`bikesim.refere
   Basu-Mandal, Chatterjee & Papadopoulos (2007) describe a handlebar-forward family that starts
   at the capsize bifurcation and ends in an unstable static equilibrium, frame upright and the
   front wheel almost perpendicular;
-* the hands-free turns through the one at a lean of 50°, both ways;
+* the hands-free turns through the one at a lean of 50°, both ways: with the lean growing to
+  flat spinning, and with it shrinking through a pivot about a still rear wheel into the
+  handlebar-reversed turns (Basu-Mandal et al.'s third family);
 * Basu-Mandal et al.'s handlebar-reversed hands-free family, from the capsize bifurcation of
   straight running with the handlebar turned round (δ = π) — they describe it ending with the
   front wheel steered straight and the bicycle spinning infinitely fast while lying flat;
@@ -40,6 +42,7 @@ from bikesim.reference.turn_family import (
     TurnContinuation,
     TurnFamily,
     capsize_speed,
+    crossing_hands_free_family,
     reversed_hands_free_family,
 )
 
@@ -47,8 +50,24 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "results"
 
 
+#: The family that crosses from the handlebar forward to reversed.
+CROSSING = "hands-free through lean 50°, lean shrinking, the handlebar free to cross 90°"
 #: The handlebar-reversed family's name (its steer is drawn less 180°).
 REVERSED = "hands-free, handlebar reversed, from its capsize bifurcation (lean 1°, growing)"
+
+
+def _pivot(family: TurnFamily) -> dict[str, float]:
+    """Where the rear wheel stands still (v = 0) along a family: steer and lean [deg], yaw
+    rate [rad/s], linearly between the two turns that bracket it."""
+    for a, b in zip(family.turns[:-1], family.turns[1:], strict=True):
+        if a.speed * b.speed <= 0.0:
+            w = a.speed / (a.speed - b.speed)
+            return {
+                "steer": math.degrees(a.steer + w * (b.steer - a.steer)),
+                "lean": math.degrees(a.lean + w * (b.lean - a.lean)),
+                "yaw": a.yaw_rate + w * (b.yaw_rate - a.yaw_rate),
+            }
+    raise ValueError("the family has no pivot (the rear wheel never stands still)")
 
 
 def _describe(turn: SteadyTurn) -> str:
@@ -67,9 +86,7 @@ def families(solver: SteadyTurnSolver) -> dict[str, TurnFamily]:
     )
     at50 = solver.solve(lean=math.radians(50.0), steer_torque=0.0)
     out["hands-free through lean 50°, lean growing"] = hands_free.follow(at50, True, steps=300, along="lean")
-    out["hands-free through lean 50°, lean shrinking"] = hands_free.follow(
-        at50, False, steps=300, along="lean"
-    )
+    out[CROSSING] = crossing_hands_free_family(solver, math.radians(50.0), steps=300)
     out[REVERSED] = reversed_hands_free_family(solver, start_lean=math.radians(1.0), steps=300)
     at5 = solver.solve(speed=5.0, lean=math.radians(0.5))
     out["held at 5 m/s, over the lean"] = TurnContinuation(solver, "speed", 5.0, "lean").follow(
@@ -83,14 +100,14 @@ def families(solver: SteadyTurnSolver) -> dict[str, TurnFamily]:
 
 
 def plot(found: dict[str, TurnFamily], path: Path) -> None:
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 5.0))
     for (name, family), colour in zip(found.items(), ("C0", "C1", "C1", "C4", "C2", "C3"), strict=True):
         lean = [math.degrees(x) for x in family.values("lean")]
         turned = 180.0 if name == REVERSED else 0.0
         steer = [math.degrees(x) - turned for x in family.values("steer")]
         name = name + " (steer − 180°)" if turned else name
         speed = [float(x) for x in family.values("speed")]
-        label = name if "shrinking" not in name else None
+        label = name if name != CROSSING else None
         pairs: tuple[tuple[list[float], list[float]], ...] = ((speed, lean), (speed, steer), (lean, steer))
         for ax, (x, y) in zip(axes, pairs, strict=True):
             ax.plot(x, y, "-", color=colour, lw=1.2, label=label)
@@ -101,11 +118,11 @@ def plot(found: dict[str, TurnFamily], path: Path) -> None:
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         ax.grid(alpha=0.3)
-    axes[0].set_xlim(0, 20)
-    axes[1].set_xlim(0, 20)
-    axes[0].legend(fontsize=7)
+    axes[0].set_xlim(-5, 20)  # v < 0: the rear wheel rolling backwards past the pivot
+    axes[1].set_xlim(-5, 20)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=3, fontsize=7)
     fig.suptitle("Steady turns of the benchmark bicycle (reference, continuation; dots: stable)", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
@@ -150,6 +167,9 @@ def main() -> int:
     rev = found[REVERSED]
     rev_stable = " and ".join(f"{a:.3g}–{b:.3g} m/s" for a, b in rev.stable_ranges()) or "no speed"
     forward_speed, _ = capsize_speed(solver, "forward")
+    cross = found[CROSSING]
+    beyond = crossing_hands_free_family(solver, math.radians(50.0), steps=300, bilateral=True)
+    pivot = _pivot(beyond)
     reversed_speed, reversed_ratio = capsize_speed(solver, "reversed")
     lines += [
         "",
@@ -159,9 +179,9 @@ def main() -> int:
         f"lean, {max(math.degrees(x) for x in hands_free.values('lean')):.1f}°, and ends at rest "
         f"(v {end.speed:.3g} m/s) with the frame upright (lean {math.degrees(end.lean):.2f}°) and the front "
         f"wheel steered {math.degrees(end.steer):.1f}°, unstable throughout. The family through 50° runs "
-        "from lying flat at ever higher speed on a circle of ≈ 3.3 m to rest with the front wheel "
-        "across the frame (steer → 89°). Neither handlebar-forward hands-free family has a stable "
-        "stretch here. Held by "
+        "from lying flat at ever higher speed on a circle of ≈ 3.3 m, the lean shrinking, to a "
+        "pivot with the front wheel across the frame (below). Neither hands-free family with the "
+        "handlebar forward has a stable stretch here. Held by "
         f"a steer torque, the turns at 5 m/s are stable for leans of {stable5}, those at a lean of 10° "
         f"for speeds of {stable10}.",
         "",
@@ -182,9 +202,21 @@ def main() -> int:
         f"{rev.turns[-1].radius_rear:.2f} m — as Basu-Mandal et al. describe it: the front wheel "
         "steered straight and the bicycle spinning infinitely fast while lying flat. They report "
         "small stable sections in two of their three families; here this family has one and the "
-        "handlebar-forward hands-free turns none among the turns sampled. Not yet here (issue #24): "
-        "their third family, which crosses from the handlebar "
-        "forward to reversed through a steer of 90°.",
+        "handlebar-forward hands-free turns none among the turns sampled.",
+        "",
+        "**The family that crosses.** The hands-free turns through 50° of lean, followed with the "
+        "lean shrinking and the handlebar free to cross 90° (`crossing_hands_free_family`), are "
+        "Basu-Mandal et al.'s third family: from flat spinning (the lean-growing side above) they "
+        f"reach a pivot about a still rear wheel (v = 0) at a steer of {pivot['steer']:.2f}°, lean "
+        f"{pivot['lean']:.2f}° and yaw rate {pivot['yaw']:.3f} rad/s, go on with the rear wheel rolling "
+        f"backwards and the handlebar reversed, fold twice, and end where {cross.ended} "
+        f"(steer {math.degrees(cross.turns[-1].steer):.1f}°). Past that, with the ground allowed to "
+        "pull a wheel down (the Whipple equations without the normal-force rule, `bilateral=True`), "
+        f"the family runs to Basu-Mandal's limit — frame near upright (lean "
+        f"{math.degrees(beyond.turns[-1].lean):.2f}°), front wheel almost perpendicular (steer "
+        f"{math.degrees(beyond.turns[-1].steer):.2f}°), circling ever faster ("
+        f"{beyond.turns[-1].yaw_rate:.0f} rad/s at the last turn followed): the last stretch of their "
+        "family asks a ground that holds the rear wheel down.",
     ]
     (OUT / "turn_families.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

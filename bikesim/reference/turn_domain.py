@@ -7,7 +7,8 @@ onto the ground (negative normal force), a frame lying on the ground.  A root is
 when
 
 * |δ| < π/2 (steer wrapped to (−π, π]) — or, for the handlebar turned round
-  (``handlebar="reversed"``, Basu-Mandal et al. 2007's second family), |δ| > π/2;
+  (``handlebar="reversed"``, Basu-Mandal et al. 2007's second family), |δ| > π/2, or either
+  (``handlebar="any"``, their third family, which crosses from one to the other);
 * each wheel's centre is above the ground (the contact direction e points down, e_z > 0);
 * each normal force is positive;
 * every body's centre of mass is above the ground (z < 0: the frame does not touch it).
@@ -49,15 +50,22 @@ def normal_forces(
     return -float(lam[0]), -float(lam[2])
 
 
-#: The two halves of the steer circle a steady turn may lie in.
-HANDLEBARS = ("forward", "reversed")
+#: The halves of the steer circle a steady turn may lie in (or "any": both).
+HANDLEBARS = ("forward", "reversed", "any")
 
 
 def domain_violation(
-    model: WhippleModel, q: FloatArray, qd: FloatArray, steer_torque: float, handlebar: str = "forward"
+    model: WhippleModel,
+    q: FloatArray,
+    qd: FloatArray,
+    steer_torque: float,
+    handlebar: str = "forward",
+    bilateral: bool = False,
 ) -> str | None:
     """Why the state (q, q̇) under ``steer_torque`` is not a physical steady turn with the
-    handlebar ``forward`` (|δ| < 90°) or ``reversed`` (|δ| > 90°), or None."""
+    handlebar ``forward`` (|δ| < 90°), ``reversed`` (|δ| > 90°) or ``any``, or None.
+    ``bilateral``: a ground that may pull a wheel down (the Whipple model's equations, without
+    the normal-force rule)."""
     steer = math.remainder(float(q[DELTA]), math.tau)
     if handlebar == "forward" and abs(steer) >= math.pi / 2:
         return f"the steer angle {math.degrees(steer):.4g} deg is beyond ±90 deg"
@@ -74,6 +82,8 @@ def domain_violation(
     ):
         if z >= 0.0:
             return f"the {name}'s centre of mass is below the ground (z = {z:.4g} m): the bicycle lies on it"
+    if bilateral:
+        return None
     forces = normal_forces(model, q, qd, Torques(steer=steer_torque))
     for name, force in zip(("rear", "front"), forces, strict=True):
         if force <= 0.0:

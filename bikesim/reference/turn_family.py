@@ -52,6 +52,9 @@ BOUNDS = {
 }
 #: The steer's bounds with the handlebar turned round: within 89° of π.
 REVERSED_STEER = (math.radians(91.0), math.radians(269.0))
+#: The bounds with the handlebar either way ("any"): the steer within 179° of straight, and
+#: the rear wheel free to roll backwards (v < 0: past a pivot about a still rear wheel).
+ANY_BOUNDS = {**BOUNDS, "steer": (-math.radians(179.0), math.radians(179.0)), "speed": (-30.0, 30.0)}
 
 
 @dataclass(frozen=True)
@@ -93,7 +96,13 @@ class TurnContinuation:
     """Follows a family of steady turns of one bicycle (module docstring)."""
 
     def __init__(
-        self, solver: SteadyTurnSolver, fixed: str, value: float, parameter: str, handlebar: str = "forward"
+        self,
+        solver: SteadyTurnSolver,
+        fixed: str,
+        value: float,
+        parameter: str,
+        handlebar: str = "forward",
+        bilateral: bool = False,
     ) -> None:
         if fixed not in QUANTITIES or parameter not in QUANTITIES or parameter == fixed:
             raise ValueError(
@@ -105,8 +114,12 @@ class TurnContinuation:
                 f"turn family: handlebar must be one of {', '.join(HANDLEBARS)}, got {handlebar!r}"
             )
         self.solver, self.fixed, self.value, self.parameter = solver, fixed, float(value), parameter
-        self.handlebar = handlebar
-        self._bounds = {**BOUNDS, "steer": REVERSED_STEER} if handlebar == "reversed" else BOUNDS
+        self.handlebar, self.bilateral = handlebar, bilateral
+        self._bounds = {
+            "forward": BOUNDS,
+            "reversed": {**BOUNDS, "steer": REVERSED_STEER},
+            "any": ANY_BOUNDS,
+        }[handlebar]
         self.free = [k for k in QUANTITIES if k != fixed]
         self._w = np.array([1.0 / _SCALE[k] for k in self.free])
 
@@ -152,7 +165,7 @@ class TurnContinuation:
             if not low <= v[k] <= high:
                 return f"{k} left its bounds [{low:g}, {high:g}] ({v[k]:.6g})"
         q, qd = self.solver.state(v["lean"], v["steer"], v["speed"])
-        return domain_violation(self.solver.model, q, qd, v["steer_torque"], self.handlebar)
+        return domain_violation(self.solver.model, q, qd, v["steer_torque"], self.handlebar, self.bilateral)
 
     # -- following ----------------------------------------------------------------------
 
@@ -262,3 +275,22 @@ def reversed_hands_free_family(
     )
     continuation = TurnContinuation(solver, "steer_torque", 0.0, "speed", handlebar="reversed")
     return continuation.follow(first, increasing=True, steps=steps, along="lean")
+
+
+def crossing_hands_free_family(
+    solver: SteadyTurnSolver,
+    through_lean: float = math.radians(50.0),
+    steps: int = 300,
+    bilateral: bool = False,
+) -> TurnFamily:
+    """Basu-Mandal et al.'s (2007) third hands-free family: through the hands-free turn at
+    ``through_lean`` [rad] (handlebar forward), followed with the lean shrinking and the
+    handlebar free to cross 90° — through a pivot about a still rear wheel (v = 0) into the
+    handlebar-reversed turns that circle ever faster (its other end, lying flat and spinning,
+    is the family followed with the lean growing).  ``bilateral``: past where a wheel's normal
+    force would turn negative (:func:`~bikesim.reference.turn_domain.domain_violation`)."""
+    first = solver.solve(lean=through_lean, steer_torque=0.0)
+    continuation = TurnContinuation(
+        solver, "steer_torque", 0.0, "speed", handlebar="any", bilateral=bilateral
+    )
+    return continuation.follow(first, increasing=False, steps=steps, along="lean")

@@ -17,6 +17,7 @@ from bikesim.reference.steady_turn import SteadyTurnSolver
 from bikesim.reference.turn_family import (
     TurnContinuation,
     capsize_speed,
+    crossing_hands_free_family,
     hands_free_family,
     reversed_hands_free_family,
 )
@@ -127,3 +128,20 @@ def test_the_handlebar_reversed_family_ends_lying_flat_spinning_fast(solver) -> 
     assert len(family.folds) == 2 and family.stable_ranges()  # a stable stretch near 5 m/s
     with pytest.raises(ValueError, match="handlebar must be one of forward, reversed"):
         TurnContinuation(solver, "steer_torque", 0.0, "speed", handlebar="sideways")
+
+
+def test_the_third_family_crosses_through_a_pivot_about_a_still_rear_wheel(solver) -> None:
+    """Basu-Mandal et al. (2007): from flat spinning with the handlebar forward to a
+    handlebar-reversed limit, through pivoting with the rear wheel not rotating; its last
+    stretch needs a ground that pulls the rear wheel down."""
+    family = crossing_hands_free_family(solver, math.radians(50.0), steps=300)
+    speeds = family.values("speed")
+    i = int(np.flatnonzero(np.diff(np.sign(speeds)) != 0)[0])  # the rear wheel stands still
+    pivot = family.turns[i]
+    assert 85.0 < math.degrees(pivot.steer) < 95.0 and abs(pivot.yaw_rate) > 1.0
+    assert max(math.degrees(t.steer) for t in family.turns) > 120.0  # the handlebar reversed
+    assert "normal force" in family.ended
+    beyond = crossing_hands_free_family(solver, math.radians(50.0), steps=300, bilateral=True)
+    last = beyond.turns[-1]
+    assert abs(math.degrees(last.lean)) < 10.0 and 90.0 < math.degrees(last.steer) < 100.0
+    assert abs(last.yaw_rate) > 100.0
