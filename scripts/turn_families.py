@@ -185,9 +185,9 @@ def main() -> int:
         f"a steer torque, the turns at 5 m/s are stable for leans of {stable5}, those at a lean of 10° "
         f"for speeds of {stable10}.",
         "",
-        "MuJoCo's exact mode holds the middle stable member of the lean-10° family with its steer "
-        'torque and no feedback: `bikesim compare` rows "family lean 10 deg" '
-        "(`bikesim.validation.regression.family_member_rows`).",
+        "MuJoCo's exact mode holds the middle stable member of the lean-10° family and of the 5 m/s "
+        'family with its steer torque and no feedback: `bikesim compare` rows "family lean 10 deg" '
+        'and "family speed 5 m/s" (`bikesim.validation.regression.family_member_rows`).',
         "",
         "**The handlebar-reversed family.** Straight running with the handlebar turned round (δ = π) "
         f"has its own capsize bifurcation, at {reversed_speed:.6f} m/s with dδ/dφ = {reversed_ratio:.5f} "

@@ -313,9 +313,15 @@ def regression_report(
         label = f"turn {lean_deg:g} deg at {turn_speed:g} m/s{' (stabilized)' if c.stabilized else ''}"
         rows += turn_rows(label, c, turn, mode)
     if mode == "exact":
-        say("a family of turns")
-        rows += family_member_rows(params, mode, options, solver)
+        say("families of turns")
+        for held in HELD_FAMILIES:
+            rows += family_member_rows(params, mode, options, solver, held)
     return rows
+
+
+#: The families whose middle stable member MuJoCo holds: (held quantity, its value, the
+#: quantity followed, the first turn's value of it).
+HELD_FAMILIES = (("lean", math.radians(10.0), "speed", 2.0), ("speed", 5.0, "lean", math.radians(0.5)))
 
 
 def family_member_rows(
@@ -323,23 +329,27 @@ def family_member_rows(
     mode: str,
     options: ModelOptions | None = None,
     solver: SteadyTurnSolver | None = None,
-    lean_deg: float = 10.0,
+    family: tuple[str, float, str, float] = HELD_FAMILIES[0],
 ) -> list[Row]:
-    """The turns held at ``lean_deg`` over speed, followed from 2 m/s by continuation
-    (:mod:`bikesim.reference.turn_family`, 25 turns); the middle one of its stable members held
-    by MuJoCo with its steer torque and no feedback (:func:`compare_turn`): lean and yaw-rate
-    rows.  No rows where the family has no stable member."""
+    """The turns holding one quantity (``family``: the turns at 10° of lean over speed, by
+    default, or at 5 m/s over lean), followed from a first turn by continuation
+    (:mod:`bikesim.reference.turn_family`, 25 turns); the middle one of its stable members
+    held by MuJoCo with its steer torque and no feedback (:func:`compare_turn`): lean and
+    yaw-rate rows.  No rows where the family has no stable member."""
     solver = solver or SteadyTurnSolver(params)
-    lean = math.radians(lean_deg)
-    family = TurnContinuation(solver, "lean", lean, "speed").follow(
-        solver.solve(lean=lean, speed=2.0), increasing=True, steps=25
+    fixed, value, parameter, start = family
+    followed = TurnContinuation(solver, fixed, value, parameter).follow(
+        solver.solve(**{fixed: value, parameter: start}), increasing=True, steps=25
     )
-    stable = [t for t in family.turns if t.stable]
+    stable = [t for t in followed.turns if t.stable]
     if not stable:
         return []
     turn = stable[len(stable) // 2]
     c = compare_turn(params, turn, mode, options, solver=solver)
-    label = f"family lean {lean_deg:g} deg: stable member at {turn.speed:.4g} m/s held"
+    if fixed == "lean":
+        label = f"family lean {math.degrees(value):g} deg: stable member at {turn.speed:.4g} m/s held"
+    else:
+        label = f"family speed {value:g} m/s: stable member at lean {math.degrees(turn.lean):.3f} deg held"
     return turn_rows(label, c, turn, mode, ("lean", "yaw_rate"))
 
 

@@ -586,15 +586,17 @@ def test_compare_text_stub(capsys: pytest.CaptureFixture[str], monkeypatch: pyte
 @pytest.mark.slow
 def test_compare_exact_json(capsys: pytest.CaptureFixture[str]) -> None:
     # The full exact-mode regression (~10 s): eigenvalues, critical speeds, four runs, four turns
-    # and the two rows of a stable turn-family member.
+    # and the two rows of each of two stable turn-family members.
     assert main(["compare", "--params", "benchmark", "--mode", "exact", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert set(data) == {"rows", "passed"}
     assert data["passed"] is True
     rows = data["rows"]
-    assert len(rows) == 29
-    family = [row["quantity"] for row in rows if row["quantity"].startswith("family lean 10 deg")]
-    assert len(family) == 2 and family[0].endswith("lean [rad]")
+    assert len(rows) == 31
+    family = [row["quantity"] for row in rows if row["quantity"].startswith("family ")]
+    assert len(family) == 4 and family[0].startswith("family lean 10 deg")
+    assert family[0].endswith("lean [rad]")
+    assert family[2].startswith("family speed 5 m/s")
     for row in rows:
         assert set(row) == ROW_KEYS
         assert row["mode"] == "exact" and isinstance(row["quantity"], str) and row["pass"] is True

@@ -12,6 +12,7 @@ import pytest
 from bikesim.parameters import BENCHMARK
 from bikesim.reference.steady_turn import SteadyTurnSolver
 from bikesim.validation.regression import (
+    HELD_FAMILIES,
     TOLERANCES,
     TRAJECTORY_CASES,
     compare_trajectory,
@@ -64,3 +65,6 @@ def test_mujoco_holds_a_stable_member_of_a_turn_family() -> None:
     assert [r.quantity.split(": ")[-1] for r in rows] == ["lean [rad]", "yaw rate [rad/s]"]
     assert "stable member at 4.438 m/s" in rows[0].quantity
     assert all(r.passed for r in rows) and rows[0].error < 1e-10
+    at5 = family_member_rows(BENCHMARK, "exact", family=HELD_FAMILIES[1])  # 5 m/s, over the lean
+    assert "family speed 5 m/s: stable member at lean" in at5[0].quantity
+    assert all(r.passed for r in at5) and at5[0].error < 1e-10
