@@ -51,7 +51,7 @@ from bikesim.model.unmanned import (
 )
 from bikesim.parameters import CRESCENDO, WhippleParameters
 from bikesim.sim.modes import DEFAULT_MODE
-from bikesim.sim.native import PLATFORM
+from bikesim.sim.native import PLATFORM, field_offsets
 from bikesim.sim.simulation import SERVO_NUMERIC, Simulation
 
 FloatArray = NDArray[np.float64]
@@ -78,12 +78,8 @@ SERVO_LAYOUT: tuple[tuple[str, int], ...] = (
     ("command_force", 3),
     ("weight", 1),
 )
-#: Where each field of :data:`SERVO_LAYOUT` starts.
-SERVO_OFFSETS: dict[str, int] = {
-    name: sum(size for _, size in SERVO_LAYOUT[:i]) for i, (name, _) in enumerate(SERVO_LAYOUT)
-}
-#: The numeric's length.
-SERVO_SIZE = sum(size for _, size in SERVO_LAYOUT)
+#: Where each field of :data:`SERVO_LAYOUT` starts, and the numeric's length.
+SERVO_OFFSETS, SERVO_SIZE = field_offsets(SERVO_LAYOUT)
 
 
 def servo_field(numbers: Sequence[float], name: str) -> list[float]:

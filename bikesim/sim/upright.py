@@ -35,7 +35,7 @@ from bikesim.conventions import (
     yaw_roll_pitch_from_matrix,
 )
 from bikesim.parameters import ParameterError
-from bikesim.sim.native import NativeBuildError, native_upright
+from bikesim.sim.native import NativeBuildError, field_offsets, native_upright
 from bikesim.sim.rolling import FLAT, KnifeEdgeConstraints
 from bikesim.states import UprightState
 
@@ -56,10 +56,8 @@ UPRIGHT_LAYOUT: tuple[tuple[str, int], ...] = (
     ("on_ground", 1),
     ("flat", 1),
 )
-#: Where each field of :data:`UPRIGHT_LAYOUT` starts.
-UPRIGHT_OFFSETS = {name: sum(n for _, n in UPRIGHT_LAYOUT[:i]) for i, (name, _) in enumerate(UPRIGHT_LAYOUT)}
-#: The parameters' length.
-UPRIGHT_SIZE = sum(n for _, n in UPRIGHT_LAYOUT)
+#: Where each field of :data:`UPRIGHT_LAYOUT` starts, and the parameters' length.
+UPRIGHT_OFFSETS, UPRIGHT_SIZE = field_offsets(UPRIGHT_LAYOUT)
 
 #: Newton stops once both heights are below this [m] (or a step below 1e-16) ...
 CONVERGED = 1e-14

@@ -24,6 +24,7 @@ import shutil
 import subprocess
 import sysconfig
 import tempfile
+from collections.abc import Sequence
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -53,6 +54,16 @@ SLIP = slice(6, 8)
 #: ``userdata[8:14]``: the platform pose (u [m], w [m], B [rad]) and its rates of the tilt
 #: realization, as of its last evaluation at a step start.
 PLATFORM = slice(8, 14)
+
+
+def field_offsets(layout: Sequence[tuple[str, int]]) -> tuple[dict[str, int], int]:
+    """Where each field of a parameter layout — (name, size) pairs, in order, as a C enum of
+    offsets reads it — starts, and the layout's length."""
+    offsets, start = {}, 0
+    for name, size in layout:
+        offsets[name] = start
+        start += size
+    return offsets, start
 
 
 def limited_joints(spec: mujoco.MjSpec) -> list[Any]:
