@@ -1,7 +1,7 @@
 """The package's architecture, read off its source: layers, the import rules, the import graph.
 
     python scripts/architecture.py            # check the rules, draw the figure, rewrite the table
-    python scripts/architecture.py --check    # exit 1 if an import breaks a rule (no files written)
+    python scripts/architecture.py --check    # exit 1 if an import breaks a rule or closes a circle
 
 The layers and the rules below are the one statement of the architecture: the test
 ``tests/test_architecture.py`` checks every import of the package against them,
@@ -52,9 +52,6 @@ LAYERS = (
             "bikesim.conventions",
             "bikesim.states",
             "bikesim._lazy",
-            "bikesim.inertia",
-            "bikesim.measured",
-            "bikesim.chen2005",
         ),
         (),
         "the 26 symbols, frames and signs, initial states, measured sets, Chen's vehicle",
@@ -208,6 +205,32 @@ def violations(graph: dict[str, set[str]] | None = None) -> list[str]:
     return broken
 
 
+def circles(graph: dict[str, set[str]] | None = None) -> list[list[str]]:
+    """The import circles: every set of two or more modules that import one another, directly
+    or around (the strongly connected components of the graph), each sorted."""
+    graph = import_graph() if graph is None else graph
+
+    def reach(start: str) -> set[str]:
+        seen, todo = set(), [start]
+        while todo:
+            for target in graph.get(todo.pop(), ()):
+                if target not in seen:
+                    seen.add(target)
+                    todo.append(target)
+        return seen
+
+    reachable = {name: reach(name) for name in graph}
+    found: list[list[str]] = []
+    placed: set[str] = set()
+    for name in sorted(graph):
+        if name in placed or name not in reachable[name]:
+            continue
+        members = sorted(m for m in reachable[name] if name in reachable[m])
+        placed.update(members)
+        found.append(members)
+    return found
+
+
 def first_docstring_line(path: Path) -> str:
     doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
     line = " ".join(doc.split("\n\n")[0].split())
@@ -323,7 +346,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="only check the import rules")
     args = parser.parse_args(argv)
     graph = import_graph()
-    broken = violations(graph)
+    broken = violations(graph) + [f"import circle: {' <-> '.join(c)}" for c in circles(graph)]
     for line in broken:
         print(f"rule broken: {line}", file=sys.stderr)
     if args.check:

@@ -1,5 +1,5 @@
 """Chen, Dao & Yang (2005) Table 2 reproduced with their reconstructed vehicle (preset
-``chen2005``, ``bikesim.chen2005``), side by side with the printed values; and their Figs. 7
+``chen2005``, ``bikesim.parameters.chen2005``), side by side with the printed values; and their Figs. 7
 and 8 for their vehicle and the benchmark bicycle.
 
     python scripts/chen2005_table2.py
@@ -26,9 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from bikesim.chen2005 import TABLE1, ChenTable1
-from bikesim.inertia import TriangleInequalityWarning
-from bikesim.parameters import BENCHMARK
+from bikesim.parameters import BENCHMARK, TABLE1, ChenTable1, TriangleInequalityWarning
 from bikesim.reference import published
 from bikesim.reference.steady_turn import NoSteadyTurn, SteadyTurnSolver
 from bikesim.reference.turn_points import point_path
@@ -120,7 +118,7 @@ def compare() -> dict[int, Any]:
 def report(rows: dict[int, Any]) -> str:
     lines = [
         "Chen, Dao & Yang (2005) Table 2 against the nonlinear reference with their vehicle "
-        "reconstructed (`bikesim.chen2005`); `python scripts/chen2005_table2.py`.  Each row fixes "
+        "reconstructed (`bikesim.parameters.chen2005`); `python scripts/chen2005_table2.py`.  Each row fixes "
         "the printed lean and steer.  Kinematic columns: |difference| against the tolerance from "
         "the printed digits (Table 2's half-unit plus Table 1's rounding propagated).  Dynamic "
         "columns: the spread over the illegible body inertia is given beside them.",

@@ -284,9 +284,9 @@ def env_arguments(env_id: str) -> list[str]:
     import gymnasium as gym
 
     import bikesim  # noqa: F401
-    from bikesim.envs.options import constructor_arguments
 
-    return [*constructor_arguments(type(gym.make(env_id).unwrapped)), "max_episode_steps", "bogus"]
+    env: Any = gym.make(env_id).unwrapped
+    return [*env.config_class.argument_names(), "max_episode_steps", "bogus"]
 
 
 if __name__ == "__main__":

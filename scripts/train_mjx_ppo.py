@@ -243,7 +243,7 @@ def train(args: argparse.Namespace) -> tuple[Any, dict[str, Any]]:
     full = [p for p in curve if p["eval_length"] >= EPISODE_LENGTH]
     import brax
 
-    gym_kwargs = {k: v for k, v in env.env.gym_env._init_kwargs.items() if v is not None}
+    gym_kwargs = {k: v for k, v in env.env.definition.arguments.items() if v is not None}
     for k in ("render_mode", "width", "height", "camera_name"):
         gym_kwargs.pop(k, None)
     meta: dict[str, Any] = {

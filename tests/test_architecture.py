@@ -55,6 +55,18 @@ def test_a_wrong_import_is_caught(
     assert f"{importer} -> {imported} ({layers})" in architecture.violations(graph)
 
 
+def test_no_import_circle(architecture: ModuleType) -> None:
+    """No two modules import each other, directly or around (type-only imports count)."""
+    assert architecture.circles() == []
+
+
+def test_a_circle_is_caught(architecture: ModuleType) -> None:
+    graph = architecture.import_graph()
+    graph["bikesim.parameters.whipple"] = graph["bikesim.parameters.whipple"] | {"bikesim.parameters.presets"}
+    found = architecture.circles(graph)
+    assert any({"bikesim.parameters.whipple", "bikesim.parameters.presets"} <= set(c) for c in found)
+
+
 def test_the_graph_sees_imports_in_functions_and_type_checking(architecture: ModuleType) -> None:
     graph = architecture.import_graph()
     assert "bikesim.validation.identify" in graph["bikesim.cli.linear"]  # inside a function

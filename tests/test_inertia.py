@@ -13,15 +13,18 @@ import numpy as np
 import pytest
 
 from bikesim.cli import main
-from bikesim.inertia import (
-    BALANCE_MARGIN,
+from bikesim.model import build_scene_spec
+from bikesim.parameters import (
+    BENCHMARK,
+    ParameterError,
     TriangleInequalityWarning,
+    WhippleParameters,
     balance_inertia,
     principal_moments,
+    save_parameters,
     triangle_excesses,
 )
-from bikesim.model import build_scene_spec
-from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters, save_parameters
+from bikesim.parameters.inertia import BALANCE_MARGIN
 from bikesim.reference.linear import canonical_matrices, critical_speeds
 
 

@@ -14,9 +14,15 @@ import numpy as np
 import pytest
 
 from bikesim.cli import main
-from bikesim.inertia import TriangleInequalityWarning
-from bikesim.measured import MeasuredParameters, parse_benchmark_text, read_benchmark_file
-from bikesim.parameters import CRESCENDO, ParameterError, resolve_parameters
+from bikesim.parameters import (
+    CRESCENDO,
+    MeasuredParameters,
+    ParameterError,
+    TriangleInequalityWarning,
+    parse_benchmark_text,
+    read_benchmark_file,
+    resolve_parameters,
+)
 from bikesim.reference.linear import canonical_matrices, critical_speeds, eigenvalues
 from bikesim.reference.stability import critical_speeds_of
 from bikesim.reference.uncertainty import critical_speed_uncertainty

@@ -10,10 +10,10 @@ import sys
 
 import pytest
 
-from bikesim.inertia import TriangleInequalityWarning
 from bikesim.parameters import (
     BENCHMARK,
     ParameterError,
+    TriangleInequalityWarning,
     WhippleParameters,
     load_parameters,
     resolve_parameters,
@@ -87,7 +87,7 @@ def test_inertia_must_be_positive_definite(changes, fields):
     ],
 )
 def test_inertia_triangle_inequality_is_a_warning(changes, fields):
-    # Measured sets break it by measurement error; the reference accepts them (bikesim.inertia).
+    # Measured sets break it by measurement error; the reference accepts them (bikesim.parameters.inertia).
     with pytest.warns(TriangleInequalityWarning, match=re.escape(fields) + ".*triangle inequality"):
         replaced(**changes)
 

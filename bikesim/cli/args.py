@@ -20,7 +20,7 @@ from bikesim.sim.modes import MODES
 
 if TYPE_CHECKING:
     from bikesim.cli.output import CommandResult
-    from bikesim.measured import MeasuredParameters
+    from bikesim.parameters import MeasuredParameters
 
 #: The most speeds one ``--speeds`` may expand to (the reference's eigenvalues: ~1 s per 10 000).
 MAX_SPEEDS = 100_000
@@ -90,8 +90,8 @@ class NamedParameters:
 
 
 def params_arg(spec: str) -> NamedParameters:
-    from bikesim.measured import is_benchmark_spec, read_benchmark_file
     from bikesim.mechanism.parameters import UNMANNED_PRESETS, UnmannedParameters, resolve_any_parameters
+    from bikesim.parameters import is_benchmark_spec, read_benchmark_file
 
     try:
         if spec not in PRESETS and spec not in UNMANNED_PRESETS and is_benchmark_spec(spec):
@@ -332,7 +332,8 @@ def add_command(
         "--balance-inertia",
         action="store_true",
         help="a measured set whose principal moments break the triangle inequality: use the nearest "
-        "set that obeys it (each principal moment moved by a third of the excess; bikesim.inertia), "
+        "set that obeys it (each principal moment moved by a third of the excess; "
+        "bikesim.parameters.balance_inertia), "
         "for the reference and the MuJoCo model alike; the changes go to stderr and into --json",
     )
     sub.add_argument("--json", action="store_true", help="print JSON instead of a table")

@@ -79,7 +79,8 @@ def add_parsers(commands: argparse._SubParsersAction) -> None:
         "--uncertainty",
         action="store_true",
         help="with a BicycleParameters file (value+/-uncertainty): the speeds' standard uncertainty, "
-        "propagated to first order from the parameters' (independent; bikesim.measured); reference only",
+        "propagated to first order from the parameters' (independent; bikesim.parameters.measured); "
+        "reference only",
     )
 
     table = add_command(
@@ -220,7 +221,7 @@ def _cmd_critical_speeds(args: argparse.Namespace) -> str:
 
 
 def _critical_speed_uncertainty(args: argparse.Namespace, named: NamedParameters) -> str:
-    from bikesim.measured import MeasuredParameters
+    from bikesim.parameters import MeasuredParameters
     from bikesim.reference.uncertainty import critical_speed_uncertainty
 
     if args.source != "reference":

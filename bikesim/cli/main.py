@@ -100,8 +100,7 @@ from bikesim.cli import compare, family, linear, rollout, simulate, turns, vehic
 from bikesim.cli.args import NamedParameters, Parser, UsageError
 from bikesim.cli.output import CommandResult, dumps
 from bikesim.cli.signals import TERMINATED, terminate
-from bikesim.inertia import TriangleInequalityWarning, balance_inertia
-from bikesim.parameters import ParameterError
+from bikesim.parameters import ParameterError, TriangleInequalityWarning, balance_inertia
 
 __all__ = ["PROG", "build_parser", "main"]
 

@@ -62,14 +62,14 @@ __all__ = [
 # Indices into the environments' observation vector, looked up by their names in the task
 # specification (bikesim.envs.observations documents meaning and units); a renamed or
 # removed entry fails here at import rather than misreading the vector.
-OBS_LEAN = observation_index("lean φ")
-OBS_STEER = observation_index("steer δ")
-OBS_LEAN_RATE = observation_index("lean rate φ̇")
-OBS_STEER_RATE = observation_index("steer rate δ̇")
-OBS_SPEED = observation_index("forward speed v")
-OBS_SPEED_ERROR = observation_index("speed error v − v_target")
-OBS_YAW_RATE = observation_index("yaw rate ψ̇")
-OBS_HEADING_ERROR = observation_index("heading error (target − ψ), wrapped")
+OBS_LEAN = observation_index("lean")
+OBS_STEER = observation_index("steer")
+OBS_LEAN_RATE = observation_index("lean_rate")
+OBS_STEER_RATE = observation_index("steer_rate")
+OBS_SPEED = observation_index("speed")
+OBS_SPEED_ERROR = observation_index("speed_error")
+OBS_YAW_RATE = observation_index("yaw_rate")
+OBS_HEADING_ERROR = observation_index("heading_error")
 #: The lean–steer state (φ, δ, φ̇, δ̇) of the linear model, in the observation vector.
 OBS_STATE = (OBS_LEAN, OBS_STEER, OBS_LEAN_RATE, OBS_STEER_RATE)
 

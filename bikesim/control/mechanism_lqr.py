@@ -64,14 +64,14 @@ class MechanismLQRPolicy:
     """
 
     STATE = (
-        "lean φ",
-        "steer δ",
-        "platform shift u (right > 0)",
-        "platform rotation B (right end down > 0)",
-        "lean rate φ̇",
-        "steer rate δ̇",
-        "platform shift rate u̇",
-        "platform rotation rate Ḃ",
+        "lean",
+        "steer",
+        "platform_shift",
+        "platform_rotation",
+        "lean_rate",
+        "steer_rate",
+        "platform_shift_rate",
+        "platform_rotation_rate",
     )
     INPUTS = ("steer", "mechanism")
 
@@ -108,8 +108,8 @@ class MechanismLQRPolicy:
         A, B = self.model.A, self.model.B
         if locked:  # the lock's torque on the steer, T_δ = −k δ − c δ̇, closed into A
             lock = np.zeros(len(A))
-            lock[self.STATE.index("steer δ")] = STEER_LOCK_STIFFNESS
-            lock[self.STATE.index("steer rate δ̇")] = STEER_LOCK_DAMPING
+            lock[self.STATE.index("steer")] = STEER_LOCK_STIFFNESS
+            lock[self.STATE.index("steer_rate")] = STEER_LOCK_DAMPING
             A = A - np.outer(B[:, 0], lock)
         Q = np.asarray(q, dtype=float)
         Q = np.diag(Q) if Q.ndim == 1 else Q

@@ -150,12 +150,12 @@ class StandstillTiltController:
     #: Observation names of x = (φ, u, B, φ̇, u̇, Ḃ) in the task specification's
     #: :data:`~bikesim.envs.observations.UNMANNED_OBSERVATION`.
     STATE = (
-        "lean φ",
-        "platform shift u (right > 0)",
-        "platform rotation B (right end down > 0)",
-        "lean rate φ̇",
-        "platform shift rate u̇",
-        "platform rotation rate Ḃ",
+        "lean",
+        "platform_shift",
+        "platform_rotation",
+        "lean_rate",
+        "platform_shift_rate",
+        "platform_rotation_rate",
     )
 
     def __init__(

@@ -6,6 +6,7 @@ observation table from :mod:`bikesim.envs.observations`."""
 from __future__ import annotations
 
 import math
+from functools import cached_property
 from typing import Any
 
 import gymnasium as gym
@@ -13,24 +14,25 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from bikesim.envs.config import BicycleEnvConfig, with_argument_table
 from bikesim.envs.defaults import BICYCLE, PUSH_HORIZON, RESET_NOISE, EnvDefaults
+from bikesim.envs.definition import ActionMap, EnvDefinition
 from bikesim.envs.disturbances import LateralPushes, PushSchedule
-from bikesim.envs.observations import OBSERVATION, bicycle_observation, observation_index
+from bikesim.envs.observations import OBSERVATION, Entry, bicycle_observation, observation_index
 from bikesim.envs.options import (
     SceneView,
     check_episode_options,
     check_frame_skip,
     check_render_options,
     initial_state_option,
-    refuse_unknown_arguments,
     render_modes,
     render_size,
     speed_option,
 )
 from bikesim.envs.speed_loop import SpeedController
 from bikesim.envs.tasks import TASKS, Observation, RewardWeights, fell, make_task
-from bikesim.model import ModelOptions, names
-from bikesim.parameters import WhippleParameters, resolve_parameters
+from bikesim.model import ModelOptions
+from bikesim.parameters import resolve_parameters
 from bikesim.sim.modes import check_mode
 from bikesim.sim.physics import SimulationDiverged
 from bikesim.sim.sampling import steps_per
@@ -41,7 +43,7 @@ FloatArray = NDArray[np.float64]
 #: ``info`` key of each reward term.
 _REWARD_KEYS = {k: f"reward_{k}" for k in ("alive", "lean", "speed", "heading", "progress", "effort")}
 #: The speed error's entry in the observation (``speed_hold`` reads it).
-_SPEED_ERROR = observation_index("speed error v − v_target")
+_SPEED_ERROR = observation_index("speed_error")
 #: ``info``'s physical entries (NaN after a diverged step).
 _INFO_KEYS = ("lean", "steer", "speed", "heading_error", "slip", "energy")
 
@@ -133,26 +135,10 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
 
     ## Arguments
 
-    | Argument            | Default     | Meaning                                                 |
-    |---------------------|-------------|---------------------------------------------------------|
-    | ``params``          | "benchmark" | preset name, .toml/.json path, or WhippleParameters     |
-    | ``mode``            | "exact"     | contact mode: "exact" or "fast"                         |
-    | ``timestep``        | None        | [s], 1e-6 to 0.1; None = 0.005 (exact), 0.00025 (fast)  |
-    | ``frame_skip``      | None        | steps per env step, ≤ 1 s of them; None = 20 ms / timestep |
-    | ``task``            | "balance"   | "balance", "heading" or "path"                          |
-    | ``target_speed``    | 5.0         | [m/s], 0 to 100                                         |
-    | ``initial_speed``   | None        | [m/s]; None = target speed                              |
-    | ``reset_noise_scale`` | 1.0       | scale of the initial-state noise, 0 to 10               |
-    | ``reward_weights``  | defaults    | dict or RewardWeights                                   |
-    | ``fall_lean``       | π/4         | termination lean [rad]                                  |
-    | ``speed_tolerance`` | None        | [m/s]: terminate this far from the target speed         |
-    | ``speed_hold``      | False       | the pedal by a PI on the speed error, not the action    |
-    | ``task_options``    | None        | the task's options (:data:`~bikesim.envs.tasks.TASK_OPTIONS`) |
-    | ``pushes``          | None        | lateral pushes: ``{"impulse": N s, "interval": s}``     |
-    | ``render_mode``     | None        | "rgb_array", or "human" where there is a display        |
-    | ``width``, ``height`` | 640, 480  | render size [px]                                        |
-    | ``camera_name``     | "track"     | "track" (follows the bicycle) or "side"                 |
+    <the argument table>
 
+    ``width`` and ``height`` are in [1, 8192].  The arguments are the fields of
+    :class:`~bikesim.envs.config.BicycleEnvConfig` (``env.config``; ``BicycleEnv(config)`` takes one).
     Any other argument, or a value outside its rule, is a ``ValueError`` that starts with the
     argument's name.
 
@@ -165,75 +151,62 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
 
     metadata = {"render_modes": render_modes(), "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
     #: (name, unit, low, high) of each observation, in order.
-    observation_spec: tuple[tuple[str, str, float, float], ...] = OBSERVATION
+    observation_spec: tuple[Entry, ...] = OBSERVATION
     #: Whether open-loop episodes may run through ``mujoco.rollout`` (no per-step Python).
     supports_batched_rollout = True
     #: Default contact mode, control period and timesteps (:mod:`bikesim.envs.defaults`).
     defaults: EnvDefaults = BICYCLE
 
-    def __init__(
-        self,
-        params: WhippleParameters | str = "benchmark",
-        mode: str | None = None,
-        timestep: float | None = None,
-        frame_skip: int | None = None,
-        task: str = "balance",
-        target_speed: float = 5.0,
-        initial_speed: float | None = None,
-        reset_noise_scale: float = 1.0,
-        reward_weights: RewardWeights | dict[str, float] | None = None,
-        fall_lean: float = math.pi / 4,
-        speed_tolerance: float | None = None,
-        speed_hold: bool = False,
-        task_options: dict[str, Any] | None = None,
-        pushes: LateralPushes | dict[str, float] | None = None,
-        render_mode: str | None = None,
-        width: int = 640,
-        height: int = 480,
-        camera_name: str = names.TRACKING_CAMERA,
-        **unknown: Any,
-    ) -> None:
-        # The arguments, for pickling (``__setstate__`` calls ``__init__`` again).
-        self._init_kwargs: dict[str, Any] = {
-            k: v for k, v in locals().items() if k not in ("self", "__class__", "unknown")
-        }
-        refuse_unknown_arguments(unknown, type(self))
-        mode = check_mode(self.defaults.mode if mode is None else mode)
+    #: The constructor arguments' dataclass (:mod:`bikesim.envs.config`).
+    config_class: type[BicycleEnvConfig] = BicycleEnvConfig
+
+    def __init__(self, config: BicycleEnvConfig | None = None, **arguments: Any) -> None:
+        if config is None:
+            config = self.config_class.from_arguments(arguments, type(self).__name__)
+        elif arguments or not isinstance(config, BicycleEnvConfig):
+            raise ValueError("config: give a config dataclass or keyword arguments, not both")
+        self.config = config
+        """The constructor arguments (:mod:`bikesim.envs.config`): pickling re-makes the env from them."""
+        self._setup(config)
+
+    def _setup(self, c: BicycleEnvConfig) -> None:
+        """Build the env from the arguments in ``c`` (checked here, each by its rule)."""
+        mode = check_mode(self.defaults.mode if c.mode is None else c.mode)
         options = ModelOptions.for_timestep(  # textures only for a render mode: 5.5 MB an env
-            self.defaults.timestep(mode) if timestep is None else timestep, textures=render_mode is not None
+            self.defaults.timestep(mode) if c.timestep is None else c.timestep,
+            textures=c.render_mode is not None,
         )
+        frame_skip = c.frame_skip
         if frame_skip is None:  # the default control period, in whole steps
             frame_skip = steps_per(self.defaults.control_period, options.timestep, "frame_skip")
-        if task not in TASKS:
-            raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {task!r}")
-        self.pushes = LateralPushes.from_any(pushes)
+        if c.task not in TASKS:
+            raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {c.task!r}")
+        self.pushes = LateralPushes.from_any(c.pushes)
         """The lateral pushes (:mod:`bikesim.envs.disturbances`), or None."""
         frame_skip = check_frame_skip(frame_skip, options.timestep)
-        check_episode_options(target_speed, reset_noise_scale, fall_lean, speed_hold)
+        check_episode_options(c.target_speed, c.reset_noise_scale, c.fall_lean, c.speed_hold)
         self.speed_tolerance = (
-            math.inf if speed_tolerance is None else speed_option("speed_tolerance", speed_tolerance)
+            math.inf if c.speed_tolerance is None else speed_option("speed_tolerance", c.speed_tolerance)
         )
         """Terminate when the speed is more than this from the target [m/s] (inf: never)."""
-        self.speed_hold = speed_hold
-        check_render_options(render_mode, self.metadata["render_modes"], camera_name)
-        self.params = resolve_parameters(params)
+        self.speed_hold = c.speed_hold
+        check_render_options(c.render_mode, self.metadata["render_modes"], c.camera_name)
+        self.params = resolve_parameters(c.params)
         self.sim = self._make_simulation(mode, options)
         m = self.sim.model
         self.frame_skip = frame_skip
         self.dt = self.sim.timestep * frame_skip
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
-        self.weights = RewardWeights.from_any(reward_weights)
-        self.task = make_task(task, float(target_speed), self.weights, task_options)
-        self.target_speed = float(target_speed)
+        self.weights = RewardWeights.from_any(c.reward_weights)
+        self.task = make_task(c.task, float(c.target_speed), self.weights, c.task_options)
+        self.target_speed = float(c.target_speed)
         self.initial_speed = (
-            self.target_speed if initial_speed is None else speed_option("initial_speed", initial_speed)
+            self.target_speed if c.initial_speed is None else speed_option("initial_speed", c.initial_speed)
         )
-        self.reset_noise_scale = float(reset_noise_scale)
-        self.fall_lean = float(fall_lean)
+        self.reset_noise_scale = float(c.reset_noise_scale)
+        self.fall_lean = float(c.fall_lean)
         self._action_index = np.array(self._action_actuators())
-        self._action_is_ctrl = type(self).control_vector is BicycleEnv.control_vector and np.array_equal(
-            self._action_index, np.arange(m.nu)
-        )
+        self._action_is_ctrl = np.array_equal(self._action_index, np.arange(m.nu))
         low, high = self._action_bounds()
         self._action_box = spaces.Box(
             low=low.astype(np.float32), high=high.astype(np.float32), dtype=np.float32
@@ -242,17 +215,17 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         #: The action bounds (the effort term's scale), as floats.
         self._action_scale = [float(h) for h in self._action_high]
         self.action_space = self._action_box
-        bounds = np.array([o[2:] for o in self.observation_spec], dtype=float)
+        bounds = np.array([(o.low, o.high) for o in self.observation_spec], dtype=float)
         self.observation_space = spaces.Box(low=bounds[:, 0], high=bounds[:, 1], dtype=np.float64)
         self._obs_low, self._obs_high = self.observation_space.low, self.observation_space.high
         self._obs_bounds = (self._obs_low.tolist(), self._obs_high.tolist())  # as floats: a faster test
         self._last_obs = np.zeros(len(self.observation_spec))
         self._pushes = PushSchedule()
-        self._speed_loop = SpeedController(float(self._action_high[0]), self.dt) if speed_hold else None
-        if speed_hold or self.pushes is not None:
+        self._speed_loop = SpeedController(float(self._action_high[0]), self.dt) if c.speed_hold else None
+        if c.speed_hold or self.pushes is not None:
             self.supports_batched_rollout = False  # applied between steps
-        self.render_mode = render_mode
-        self._view = SceneView(render_mode, *render_size(width, height), camera_name)
+        self.render_mode = c.render_mode
+        self._view = SceneView(c.render_mode, *render_size(c.width, c.height), c.camera_name)
 
     # -- gymnasium API -----------------------------------------------------------------
 
@@ -335,7 +308,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
 
     def __getstate__(self) -> dict[str, Any]:
         return {
-            "kwargs": self._init_kwargs,
+            "config": self.config,
             "sim": self.sim.get_state(),
             "np_random": self._np_random,
             "task": self.task.state(),
@@ -345,7 +318,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(**state["kwargs"])  # type: ignore[misc]
+        self.__init__(state["config"])  # type: ignore[misc]
         self.sim.set_state(state["sim"])
         self._np_random = state["np_random"]
         self.task.set_state(state["task"])
@@ -373,15 +346,34 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         m, index = self.sim.model, self._action_actuators()
         return m.actuator_ctrlrange[index, 0], m.actuator_ctrlrange[index, 1]
 
+    def _zeroed_actuators(self) -> list[int]:
+        """The actuators held at zero whatever the action (here none)."""
+        return []
+
     def control_vector(self, action: FloatArray) -> FloatArray:
         """``data.ctrl`` for a (clipped) action, shape (..., nu) for actions (..., n_action):
-        each action on its actuator, any other control zero (the unmanned bicycle's mechanism
-        actuators are driven by its native tilt realization, which overwrites theirs at every
-        physics step)."""
-        action = np.asarray(action, dtype=float)
-        ctrl = np.zeros((*action.shape[:-1], self.sim.model.nu))
-        ctrl[..., self._action_index] = action
-        return ctrl
+        each action on its actuator, any other control zero (:meth:`ActionMap.ctrl`; the
+        unmanned bicycle's mechanism actuators are driven by its native tilt realization, which
+        overwrites theirs at every physics step)."""
+        return self.definition.actions.ctrl(action)
+
+    @cached_property
+    def definition(self) -> EnvDefinition:
+        """This env as data (:class:`~bikesim.envs.definition.EnvDefinition`): what its batched
+        twin is built from."""
+        between = [
+            name for name, on in (("pushes", self.pushes is not None), ("speed_hold", self.speed_hold)) if on
+        ]
+        box, nu = self._action_box, int(self.sim.model.nu)
+        low, high = (tuple(float(x) for x in bound) for bound in (box.low, box.high))
+        actions = ActionMap(
+            tuple(int(a) for a in self._action_index), low, high, nu, tuple(self._zeroed_actuators())
+        )
+        return EnvDefinition(
+            type(self).__name__, self.config.arguments(), actions, tuple(self.observation_spec),
+            self.sim.timestep, self.frame_skip, self.target_speed, self.initial_speed,
+            self.reset_noise_scale, self.fall_lean, self.speed_tolerance, tuple(between),
+        )  # fmt: skip
 
     def _actuate(self, action: FloatArray) -> None:
         """Apply a (clipped) action for one control step (``frame_skip`` physics steps), and
@@ -415,3 +407,6 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         slip, energy = max(self.sim.slip_speeds().tolist()), self.sim.energy()  # a diverged step: its own
         return {"lean": s.lean, "steer": s.steer, "speed": s.speed, "heading_error": heading_error,
                 "slip": slip, "energy": energy, "diverged": False, "time": self.sim.time}  # fmt: skip
+
+
+BicycleEnv.__doc__ = with_argument_table(BicycleEnv.__doc__, BicycleEnvConfig)

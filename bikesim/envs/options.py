@@ -5,7 +5,6 @@ backend is missing."""
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import math
 import os
 import sys
@@ -23,31 +22,6 @@ MAX_INITIAL_RATE = 100.0
 #: Longest control period ``frame_skip`` × timestep [s] (a step that long is no control loop,
 #: and a huge ``frame_skip`` would make one ``env.step`` run for hours).
 MAX_CONTROL_PERIOD = 1.0
-
-
-def constructor_arguments(env_class: type) -> list[str]:
-    """The keyword arguments the ``__init__``s of ``env_class`` and its bases take, in order."""
-    names: list[str] = []
-    for klass in env_class.__mro__:
-        init = vars(klass).get("__init__")
-        if init is not None and klass is not object:
-            params = inspect.signature(init).parameters.values()
-            names += [
-                p.name for p in params if p.kind is p.POSITIONAL_OR_KEYWORD and p.name not in ("self", *names)
-            ]
-    return names
-
-
-def refuse_unknown_arguments(unknown: Mapping[str, Any], env_class: type) -> None:
-    """A ``ValueError`` naming every one of ``unknown`` (keyword arguments no ``__init__`` of
-    ``env_class`` takes) and listing the ones it takes; nothing when ``unknown`` is empty."""
-    if not unknown:
-        return
-    names = sorted(str(k) for k in unknown)
-    raise ValueError(
-        f"{names[0]}: not an argument of {env_class.__name__} (unknown: {', '.join(names)}); the "
-        f"arguments are {', '.join(sorted(constructor_arguments(env_class)))}"
-    )
 
 
 def check_frame_skip(frame_skip: object, timestep: float) -> int:

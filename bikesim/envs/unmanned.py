@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 
 from bikesim.envs.bicycle import BicycleEnv, FloatArray
+from bikesim.envs.config import BicycleEnvConfig, UnmannedEnvConfig, UnmannedEnvV0Config, with_argument_table
 from bikesim.envs.defaults import UNMANNED, EnvDefaults
 from bikesim.envs.disturbances import Cargo
 from bikesim.envs.observations import UNMANNED_OBSERVATION
@@ -100,15 +101,7 @@ class UnmannedBicycleEnv(BicycleEnv):
     ``timestep`` and ``frame_skip`` are measured choices too: exact mode, 5 ms, 4 steps per
     env step, 20 ms; :mod:`bikesim.envs.defaults`), plus
 
-    | Argument               | Default   | Meaning                                                  |
-    |------------------------|-----------|----------------------------------------------------------|
-    | ``mechanism``          | prototype | :class:`MechanismParameters`                             |
-    | ``mechanism_action``   | "shift"   | "shift", "rotation" or "efforts" (above)                 |
-    | ``lock_steer``         | False     | hold the steer at zero; the steer action is ignored     |
-    | ``hands_free``         | False     | no steer torque (the steer free); steer action ignored  |
-    | ``zero_mechanism``     | False     | the mechanism action ignored: command zero (ablation)    |
-    | ``initial_lean_range`` | None      | [rad]; start from a uniform lean in ± this (see below)   |
-    | ``cargo``              | None      | an off-centre load: a ``Cargo`` or a dict of its fields  |
+    <the argument table>
 
     ``lock_steer=True`` stiffens the steer joint into a lock (:func:`bikesim.sim.unmanned.lock_steer`:
     its ``STEER_LOCK_STIFFNESS`` = 2·10⁴ N m/rad and ``STEER_LOCK_DAMPING`` = 200 N m s/rad
@@ -148,71 +141,51 @@ class UnmannedBicycleEnv(BicycleEnv):
     observation_spec = UNMANNED_OBSERVATION
     defaults: EnvDefaults = UNMANNED
 
-    def __init__(
-        self,
-        params: WhippleParameters | str = "crescendo",
-        mechanism: MechanismParameters | None = None,
-        mechanism_action: str = "shift",
-        lock_steer: bool = False,
-        hands_free: bool = False,
-        zero_mechanism: bool = False,
-        initial_lean_range: float | None = None,
-        cargo: Cargo | dict[str, float] | None = None,
-        **kwargs: Any,
-    ) -> None:
-        self.mechanism = mechanism if mechanism is not None else PROTOTYPE
-        self.cargo = Cargo.from_any(cargo)
+    config_class: type[BicycleEnvConfig] = UnmannedEnvConfig
+
+    def _setup(self, c: BicycleEnvConfig) -> None:
+        assert isinstance(c, UnmannedEnvConfig)
+        self.mechanism = c.mechanism if c.mechanism is not None else PROTOTYPE
+        self.cargo = Cargo.from_any(c.cargo)
         """The off-centre load (:class:`~bikesim.envs.disturbances.Cargo`), or None."""
         self.cargo_side = 0.0
         """The side of this episode's cargo: +1 right, −1 left (0 without cargo)."""
         if not isinstance(self.mechanism, MechanismParameters):
-            raise ValueError(f"mechanism: must be a MechanismParameters, got {type(mechanism).__name__}")
-        if mechanism_action not in MECHANISM_ACTIONS:
+            raise ValueError(f"mechanism: must be a MechanismParameters, got {type(c.mechanism).__name__}")
+        if c.mechanism_action not in MECHANISM_ACTIONS:
             raise ValueError(
-                f"mechanism_action: must be one of {', '.join(MECHANISM_ACTIONS)}, got {mechanism_action!r}"
+                f"mechanism_action: must be one of {', '.join(MECHANISM_ACTIONS)}, got {c.mechanism_action!r}"
             )
-        for name, flag in (
-            ("lock_steer", lock_steer),
-            ("hands_free", hands_free),
-            ("zero_mechanism", zero_mechanism),
-        ):
-            if not isinstance(flag, bool):
-                raise ValueError(f"{name}: must be True or False, got {flag!r}")
-        if lock_steer and hands_free:
+        for name in ("lock_steer", "hands_free", "zero_mechanism"):
+            if not isinstance(getattr(c, name), bool):
+                raise ValueError(f"{name}: must be True or False, got {getattr(c, name)!r}")
+        if c.lock_steer and c.hands_free:
             raise ValueError("hands_free: the steer cannot be both locked and free (lock_steer=True)")
-        if zero_mechanism and mechanism_action == "efforts":
+        if c.zero_mechanism and c.mechanism_action == "efforts":
             raise ValueError(
                 "zero_mechanism: not defined for mechanism_action='efforts' (zero efforts drop the load)"
             )
-        self.mechanism_action = mechanism_action
-        super().__init__(params=params, **kwargs)
-        if initial_lean_range is not None and not (
-            isinstance(initial_lean_range, int | float)
-            and not isinstance(initial_lean_range, bool)
-            and 0.0 <= initial_lean_range < self.fall_lean
+        self.mechanism_action = c.mechanism_action
+        super()._setup(c)
+        lean_range = c.initial_lean_range
+        if lean_range is not None and not (
+            isinstance(lean_range, int | float)
+            and not isinstance(lean_range, bool)
+            and 0.0 <= lean_range < self.fall_lean
         ):
             raise ValueError(
                 f"initial_lean_range: must be None or a number in [0, fall_lean = {self.fall_lean:g}), "
-                f"got {initial_lean_range!r}"
+                f"got {lean_range!r}"
             )
-        self._init_kwargs.update(
-            mechanism=self.mechanism,
-            mechanism_action=mechanism_action,
-            lock_steer=lock_steer,
-            hands_free=hands_free,
-            zero_mechanism=zero_mechanism,
-            initial_lean_range=initial_lean_range,
-            cargo=cargo,
-        )
-        self.lock_steer, self.hands_free, self.zero_mechanism = lock_steer, hands_free, zero_mechanism
-        self.initial_lean_range = None if initial_lean_range is None else float(initial_lean_range)
+        self.lock_steer, self.hands_free, self.zero_mechanism = c.lock_steer, c.hands_free, c.zero_mechanism
+        self.initial_lean_range = None if lean_range is None else float(lean_range)
         assert isinstance(self.sim, UnmannedSimulation)  # made by _make_simulation
         self.joints: MechanismJoints = self.sim.joints
         self.design_params = frozen_parameters(self.params, self.mechanism)
         m = self.sim.model
         self._steer = m.actuator(names.STEER_MOTOR).id
         self._command = m.actuator(COMMAND_ACTUATOR).id if self.servo is not None else -1
-        if lock_steer:
+        if c.lock_steer:
             lock_steer_joint(self.sim)
 
     def reset(
@@ -245,13 +218,9 @@ class UnmannedBicycleEnv(BicycleEnv):
         mechanism = [COMMAND_ACTUATOR] if self.mechanism_action != "efforts" else list(MECHANISM_ACTUATORS)
         return [m.actuator(a).id for a in (names.PEDAL, names.STEER_MOTOR, *mechanism)]
 
-    def control_vector(self, action: FloatArray) -> FloatArray:
-        ctrl = super().control_vector(action)
-        if self.lock_steer or self.hands_free:
-            ctrl[..., self._steer] = 0.0
-        if self.zero_mechanism:
-            ctrl[..., self._command] = 0.0
-        return ctrl
+    def _zeroed_actuators(self) -> list[int]:
+        """The steer motor with a locked or free steer, the mechanism command when ablated."""
+        return [self._steer] * (self.lock_steer or self.hands_free) + [self._command] * self.zero_mechanism
 
     def _extra_observation(self) -> list[float]:
         assert isinstance(self.sim, UnmannedSimulation)
@@ -272,35 +241,39 @@ class UnmannedBicycleEnvV0(UnmannedBicycleEnv):
     | 1   | steer torque, frame to fork (right > 0)      | -20   | 20   | steer                       | N m  |
     | 2   | tilt torque on the platform (right end down) | -34.2 | 34.2 | the four, through the servo | N m  |
 
-    Arguments: those of ``Bicycle-v0`` plus ``mechanism`` (default: ``light-4kg``),
-    ``lock_steer``, ``initial_lean_range`` and ``zero_tilt`` (the tilt action ignored), as in
-    :class:`UnmannedBicycleEnv`.
+    Arguments: those of ``Bicycle-v0``, and (:class:`~bikesim.envs.config.UnmannedEnvV0Config`)
+
+    <the argument table>
+
+    as in :class:`UnmannedBicycleEnv`.
     """
 
-    def __init__(
-        self,
-        params: WhippleParameters | str = "crescendo",
-        mechanism: MechanismParameters | None = None,
-        lock_steer: bool = False,
-        initial_lean_range: float | None = None,
-        zero_tilt: bool = False,
-        **kwargs: Any,
-    ) -> None:
-        if not isinstance(zero_tilt, bool):
-            raise ValueError(f"zero_tilt: must be True or False, got {zero_tilt!r}")
-        super().__init__(
-            params=params,
-            mechanism=MECHANISM_PRESETS["light-4kg"] if mechanism is None else mechanism,
-            mechanism_action="rotation",
-            lock_steer=lock_steer,
-            zero_mechanism=zero_tilt,
-            initial_lean_range=initial_lean_range,
-            **kwargs,
+    config_class: type[BicycleEnvConfig] = UnmannedEnvV0Config
+
+    def _setup(self, c: BicycleEnvConfig) -> None:
+        assert isinstance(c, UnmannedEnvV0Config)
+        if not isinstance(c.zero_tilt, bool):
+            raise ValueError(f"zero_tilt: must be True or False, got {c.zero_tilt!r}")
+        base = {name: getattr(c, name) for name in BicycleEnvConfig.argument_names()}
+        super()._setup(
+            UnmannedEnvConfig(
+                **base,
+                mechanism=MECHANISM_PRESETS["light-4kg"] if c.mechanism is None else c.mechanism,
+                mechanism_action="rotation",
+                lock_steer=c.lock_steer,
+                zero_mechanism=c.zero_tilt,
+                initial_lean_range=c.initial_lean_range,
+            )
         )
-        for key in ("mechanism_action", "hands_free", "zero_mechanism"):
-            del self._init_kwargs[key]
-        self._init_kwargs["zero_tilt"] = zero_tilt
-        self.zero_tilt = zero_tilt
+        self.zero_tilt = c.zero_tilt
+
+
+UnmannedBicycleEnv.__doc__ = with_argument_table(
+    UnmannedBicycleEnv.__doc__, UnmannedEnvConfig, BicycleEnvConfig
+)
+UnmannedBicycleEnvV0.__doc__ = with_argument_table(
+    UnmannedBicycleEnvV0.__doc__, UnmannedEnvV0Config, BicycleEnvConfig
+)
 
 
 def make_scenario(name: str, **overrides: Any) -> gym.Env:

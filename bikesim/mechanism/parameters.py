@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from bikesim.measured import is_benchmark_spec, read_benchmark_file
 from bikesim.parameters import (
     CRESCENDO,
     LENGTH_MAX,
@@ -34,6 +33,8 @@ from bikesim.parameters import (
     PRESETS,
     ParameterError,
     WhippleParameters,
+    is_benchmark_spec,
+    read_benchmark_file,
     read_parameter_file,
     real_number,
     write_parameter_file,
@@ -224,7 +225,7 @@ def save_unmanned_parameters(params: UnmannedParameters, path: str | Path) -> No
 def resolve_any_parameters(spec: str | Path) -> WhippleParameters | UnmannedParameters:
     """A preset name (``benchmark``, ``crescendo``, ``unmanned``) or a ``.toml``/``.json``
     file: a plain bicycle (the 26 symbols) or, with a ``mechanism`` table, an unmanned one; or
-    a BicycleParameters benchmark file or bicycle folder (:mod:`bikesim.measured`)."""
+    a BicycleParameters benchmark file or bicycle folder (:mod:`bikesim.parameters.measured`)."""
     if isinstance(spec, str) and spec in PRESETS:
         return PRESETS[spec]
     if isinstance(spec, str) and spec in UNMANNED_PRESETS:

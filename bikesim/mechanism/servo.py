@@ -132,7 +132,7 @@ class PlatformServo:
 
     def as_numbers(self) -> list[float]:
         """k, d, h, t, f (three each) and the weight: the 16 numbers the native and JAX
-        realizations read (``bikesim.sim.unmanned.SERVO_LAYOUT``)."""
+        realizations read (``bikesim.sim.layout.SERVO``)."""
         return [
             *self.stiffness,
             *self.damping,

@@ -12,12 +12,16 @@
 Importing it adds XLA's ``--xla_cpu_enable_concurrency_optimized_scheduler=false`` to
 ``XLA_FLAGS`` (:mod:`bikesim.mjx.cpu`: without it, batches of 1024 envs and more can stall
 on JAX's CPU backend); XLA reads it when JAX makes its backends, so where JAX computed
-something before this import, a ``RuntimeWarning`` says how to set it.
+something before this import, a ``RuntimeWarning`` says how to set it.  It imports MJX with
+stdout held, so that MJX's "Failed to import warp" lines (printed where the optional ``warp``
+package is absent) do not reach a command's output.
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import io
 import os
 import sys
 import warnings
@@ -49,7 +53,24 @@ def _set_cpu_scheduler_flag() -> None:
         )
 
 
+#: What MJX 4.2 prints on import where the optional ``warp`` package is absent
+#: (``mujoco/mjx/warp/__init__.py``: a bare ``print`` to stdout, where ``--json`` output goes).
+WARP_ABSENT_LINES = ("Failed to import warp:", "Failed to import mujoco_warp:")
+
+
+def _import_mjx_quietly() -> None:
+    """Import ``mujoco.mjx`` once with stdout held: the lines of :data:`WARP_ABSENT_LINES` are
+    dropped (nothing here uses Warp), anything else MJX prints is passed on."""
+    held = io.StringIO()
+    with contextlib.redirect_stdout(held):
+        import mujoco.mjx  # noqa: F401
+    for line in held.getvalue().splitlines():
+        if not line.startswith(WARP_ABSENT_LINES):
+            print(line)
+
+
 _set_cpu_scheduler_flag()
+_import_mjx_quietly()
 
 _EXPORTS = {
     "BatchedPhysics": "physics",

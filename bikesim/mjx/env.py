@@ -90,34 +90,34 @@ class BatchedBicycleEnv:
                 raise ValueError(f"{key}: the batched environment does not render")
         self.gym_env = self.gym_class(**kwargs)
         env = self.gym_env
-        if env.pushes is not None:
+        self.definition = spec = env.definition
+        """The gymnasium env as data (:class:`~bikesim.envs.definition.EnvDefinition`): all
+        this env reads of it besides the task's formulas and the model."""
+        if "pushes" in spec.between_steps:
             raise ValueError("pushes: the batched environment does not apply lateral pushes")
-        if env.speed_hold:
+        if "speed_hold" in spec.between_steps:
             raise ValueError("speed_hold: the batched environment takes the pedal from the action")
-        self.physics = BatchedPhysics(env.sim, dtype, solver_tolerance, solver_iterations)
+        self.physics = BatchedPhysics(env.sim.model, dtype, solver_tolerance, solver_iterations)
         self.dtype = self.physics.dtype
-        self.frame_skip = env.frame_skip
-        self.dt = env.dt
+        self.frame_skip = spec.frame_skip
+        self.dt = spec.dt
         self.task = env.task
-        self.target_speed = env.target_speed
-        self.initial_speed = env.initial_speed
-        self.reset_noise_scale = env.reset_noise_scale
-        self.fall_lean = env.fall_lean
-        self.speed_tolerance = env.speed_tolerance
-        self.action_low = np.asarray(env._action_box.low, np.float64)
-        self.action_high = np.asarray(env._action_box.high, np.float64)
-        self.observation_spec = env.observation_spec
-        self.obs_low, self.obs_high = (
-            np.asarray(env._obs_low, np.float64),
-            np.asarray(env._obs_high, np.float64),
-        )
+        self.target_speed = spec.target_speed
+        self.initial_speed = spec.initial_speed
+        self.reset_noise_scale = spec.reset_noise_scale
+        self.fall_lean = spec.fall_lean
+        self.speed_tolerance = spec.speed_tolerance
+        self.action_low = np.array(spec.actions.low)
+        self.action_high = np.array(spec.actions.high)
+        self.observation_spec = spec.observations
+        self.obs_low, self.obs_high = spec.observation_low, spec.observation_high
 
     @classmethod
     def like(cls, env: BicycleEnv, dtype: str | None = None, **solver: Any) -> BatchedBicycleEnv:
         """The batched twin of a gymnasium ``env`` (built from its constructor arguments)."""
         kwargs = {
             k: v
-            for k, v in env._init_kwargs.items()
+            for k, v in env.definition.arguments.items()
             if k not in ("render_mode", "width", "height", "camera_name")
         }
         return cls(dtype=dtype, **solver, **kwargs)
@@ -149,10 +149,11 @@ class BatchedBicycleEnv:
 
     def control(self, action: jax.Array) -> jax.Array:
         """``data.ctrl`` for a clipped action (``BicycleEnv.control_vector``)."""
-        if self.gym_env._action_is_ctrl:
+        actions = self.definition.actions
+        if actions.is_ctrl:
             return action
-        nu = self.physics.mj_model.nu
-        return jnp.zeros(nu, self.dtype).at[jnp.asarray(self.gym_env._action_index)].set(action)
+        ctrl = jnp.zeros(actions.nu, self.dtype).at[jnp.asarray(actions.actuators)].set(action)
+        return ctrl.at[jnp.asarray(actions.zeroed, int)].set(0.0) if actions.zeroed else ctrl
 
     def _extra_observation(self, data: mjx.Data) -> tuple[jax.Array, ...]:
         del data
@@ -327,16 +328,6 @@ class BatchedUnmannedBicycleEnv(BatchedBicycleEnv):
             raise ValueError(
                 "mechanism_action: the batched environment needs a servo ('shift' or 'rotation')"
             )
-
-    def control(self, action: jax.Array) -> jax.Array:
-        ctrl = super().control(action)
-        env = self.gym_env
-        assert isinstance(env, UnmannedBicycleEnv)
-        if env.lock_steer or env.hands_free:
-            ctrl = ctrl.at[env._steer].set(0.0)
-        if env.zero_mechanism:
-            ctrl = ctrl.at[env._command].set(0.0)
-        return ctrl
 
     def _draw_start(self, key: jax.Array) -> tuple[jax.Array, ...]:
         env = self.gym_env

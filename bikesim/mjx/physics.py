@@ -1,8 +1,10 @@
 """The bicycle's physics on MJX: one model, pure functions of its ``mjx.Data``.
 
-:class:`BatchedPhysics` takes a C :class:`bikesim.sim.Simulation` — the model it built
-from the parameter set, in its contact mode, with its timestep and solver settings — puts
-the model on the device (``mjx.put_model``) and steps it functionally:
+:class:`BatchedPhysics` takes a compiled bicycle model — as :class:`bikesim.sim.Simulation`
+builds it from the parameter set, in its contact mode, with its timestep and solver settings;
+the exact mode's constraints read from the ``bikesim_knife_edge`` numeric the model carries,
+as the native callback reads them, so nothing native is built or loaded here — puts the model
+on the device (``mjx.put_model``) and steps it functionally:
 
 * **fast** mode: MJX's forward dynamics and its ``implicitfast`` integrator, as ``mjx.step``
   (MuJoCo's soft tyre contacts; every feature of the fast model is one MJX has), with one
@@ -44,7 +46,7 @@ from bikesim.mjx.rolling import Rolling, RollingLayout, constraint_forces, lowes
 from bikesim.mjx.servo import ServoRealization
 from bikesim.model import names
 from bikesim.model.bicycle import FRAME_CONTYPE
-from bikesim.sim.simulation import SERVO_NUMERIC, Simulation
+from bikesim.sim.exact import SERVO_NUMERIC
 from bikesim.states import BicycleMotion
 
 #: The classical RK4 tableau, by stage: the weight of the previous stage's rate, the node,
@@ -78,12 +80,13 @@ def check_solver_options(tolerance: object, iterations: object) -> None:
 
 
 class BatchedPhysics:
-    """The bicycle of a C ``sim`` on MJX.
+    """A compiled bicycle model on MJX (a C simulation's: ``BatchedPhysics(sim.model)``).
 
     Parameters
     ----------
-    sim:
-        The C simulation whose model, contact mode and constraint layout are put on MJX.
+    model:
+        The model put on MJX: its contact mode and constraint layout are what it carries
+        (the ``bikesim_knife_edge`` numeric of the exact mode, :func:`RollingLayout.from_model`).
     dtype:
         ``"float64"`` or ``"float32"``; ``None``: JAX's default, float64 where 64-bit JAX is
         on (``jax.config.update("jax_enable_x64", True)`` or ``JAX_ENABLE_X64=1``, needed for
@@ -97,7 +100,7 @@ class BatchedPhysics:
 
     def __init__(
         self,
-        sim: Simulation,
+        model: mujoco.MjModel,
         dtype: Any = None,
         solver_tolerance: float | None = None,
         solver_iterations: int | None = None,
@@ -116,8 +119,10 @@ class BatchedPhysics:
                 )
             )
         check_solver_options(solver_tolerance, solver_iterations)
-        self.sim, self.mode, self.dtype = sim, sim.mode, dtype
-        mj = copy.deepcopy(sim.model)
+        self.layout = RollingLayout.from_model(model)
+        self.mode = "exact" if self.layout.exact else "fast"
+        self.dtype = dtype
+        mj = copy.deepcopy(model)
         if solver_tolerance is not None:
             mj.opt.tolerance = solver_tolerance
         if solver_iterations is not None:
@@ -127,9 +132,8 @@ class BatchedPhysics:
         if self.mode != "exact" and mj.opt.integrator != mujoco.mjtIntegrator.mjINT_IMPLICITFAST:
             raise ValueError(f"opt.integrator: the fast mode steps implicitfast, got {mj.opt.integrator}")
         self._connect_bias = ConnectBias(mj)
-        self.layout = RollingLayout.from_constraints(sim.constraints)
         self.timestep = float(mj.opt.timestep)
-        self.rR = float(sim.params.rR)
+        self.rR = self.layout.wheels[0][1]  # the rear wheel's radius [m]
         m = mj
         self._rear_frame = m.body(names.REAR_FRAME).id
         self._free_q = int(m.jnt_qposadr[m.joint(names.FREE_JOINT).id])

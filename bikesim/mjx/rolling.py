@@ -23,10 +23,14 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import mujoco
 from mujoco import mjx
 from mujoco.mjx._src import support  # jac_dot: mj_jacDot's MJX counterpart (pinned version)
 
-from bikesim.sim.rolling import EMPTY_ROW, ENGAGE_HEIGHT, FLAT, KnifeEdgeConstraints
+from bikesim.sim.exact import KNIFE_EDGE_NUMERIC
+from bikesim.sim.layout import EMPTY_ROW, RowKind
+from bikesim.sim.native.build import read_knife_edge_layout
+from bikesim.sim.rolling import ENGAGE_HEIGHT, FLAT, KnifeEdgeConstraints
 
 
 @dataclass(frozen=True)
@@ -42,6 +46,27 @@ class RollingLayout:
     tau: float
     """Baumgarte time constant [s]."""
     unilateral: bool
+    exact: bool = True
+    """Whether the model carries the exact mode's constraints (else the fast mode's wheels,
+    for the upright start)."""
+
+    @classmethod
+    def from_model(cls, m: mujoco.MjModel) -> RollingLayout:
+        """The layout a compiled model carries: its ``bikesim_knife_edge`` numeric, read as the
+        native callback reads it (:func:`~bikesim.sim.native.build.read_knife_edge_layout`);
+        without one (the fast mode), its wheels (:class:`~bikesim.sim.rolling.KnifeEdgeConstraints`
+        of the model, no loop closures or limits), for the upright start."""
+        names = [m.numeric(i).name for i in range(m.nnumeric)]
+        if KNIFE_EDGE_NUMERIC not in names:
+            wheels = cls.from_constraints(KnifeEdgeConstraints(m, max(0.005, 4.0 * m.opt.timestep)))
+            return cls(wheels.wheels, (), (), wheels.tau, False, exact=False)
+        f = read_knife_edge_layout(m.numeric(KNIFE_EDGE_NUMERIC).data)
+        if (f.flat, f.engage_height) != (FLAT, ENGAGE_HEIGHT):
+            raise ValueError(
+                f"bikesim_knife_edge: flat {f.flat} and engage height {f.engage_height} differ from this "
+                f"version's {FLAT} and {ENGAGE_HEIGHT}"
+            )
+        return cls(f.wheels, f.connects, f.limits, f.tau, f.unilateral)
 
     @classmethod
     def from_constraints(cls, c: KnifeEdgeConstraints) -> RollingLayout:
@@ -60,9 +85,6 @@ class RollingLayout:
 
 class Rolling(dict[str, Any]):
     """What :func:`constraint_forces` found besides the force (a pytree: a dict)."""
-
-
-_TANGENT, _NORMAL, _CONNECT, _LIMIT = 0, 1, 2, 3
 
 
 def _point_rows(m: mjx.Model, d: mjx.Data, point: jax.Array, body: int) -> tuple[jax.Array, ...]:
@@ -114,7 +136,7 @@ def constraint_forces(m: mjx.Model, d: mjx.Data, layout: RollingLayout) -> tuple
         bias.append(b)
         vel.append(v)
         pos.append(jnp.stack([0.0 * height, 0.0 * height, height]))
-        kind += [_TANGENT, _TANGENT, _NORMAL]
+        kind += [RowKind.WHEEL_TANGENT, RowKind.WHEEL_TANGENT, RowKind.WHEEL_NORMAL]
         active += [engaged] * 3
         slips.append(jnp.where(flatness >= FLAT, jnp.hypot(v[0], v[1]), 0.0))
     for body_a, anchor_a, body_b, anchor_b in layout.connects:
@@ -128,7 +150,7 @@ def constraint_forces(m: mjx.Model, d: mjx.Data, layout: RollingLayout) -> tuple
         bias.append(R.T @ ((jdot_a - jdot_b) @ d.qvel))
         vel.append(J @ d.qvel)
         pos.append(R.T @ (p_a - p_b))
-        kind += [_CONNECT] * 3
+        kind += [RowKind.CONNECT] * 3
         active += [jnp.bool_(True)] * 3
     lower_rows = []
     for qadr, dof, lower, upper in layout.limits:
@@ -138,14 +160,14 @@ def constraint_forces(m: mjx.Model, d: mjx.Data, layout: RollingLayout) -> tuple
         bias.append(jnp.zeros(1, dtype))
         vel.append(d.qvel[dof][None])
         pos.append(jnp.where(at_lower, q - lower, q - upper)[None])
-        kind.append(_LIMIT)
+        kind.append(RowKind.LOWER)  # or UPPER: the side is traced (lower_rows)
         active.append(at_lower | (q >= upper))
         lower_rows.append(at_lower)
     J_all = jnp.concatenate(rows)
     bias_all, vel_all, pos_all = (jnp.concatenate(x) for x in (bias, vel, pos))
     mask = jnp.stack(active)
     tau = layout.tau
-    holonomic = jnp.array([k != _TANGENT for k in kind])
+    holonomic = jnp.array([k != RowKind.WHEEL_TANGENT for k in kind])
     feedback = jnp.where(holonomic, 2.0, 1.0) * vel_all / tau + jnp.where(holonomic, pos_all, 0.0) / tau**2
     base_rhs = -J_all @ d.qacc_smooth - bias_all - feedback
     M = mjx.full_m(m, d)

@@ -3,7 +3,7 @@
 The native callback's ``mechanism_servo`` (``bikesim/sim/native/callback.c``; in Python
 :meth:`bikesim.mechanism.servo.PlatformServo.efforts` with :mod:`bikesim.mechanism.kinematics`)
 on JAX arrays, reading the same numbers (the model's ``bikesim_servo`` numeric, by the field
-names of :data:`bikesim.sim.unmanned.SERVO_LAYOUT`): the platform pose (u, w, B) from the
+names of :data:`bikesim.sim.layout.SERVO`): the platform pose (u, w, B) from the
 closed-form forward kinematics of the 2-RHR mechanism, its rates from the least-squares
 inverse of the velocity Jacobian, the servo law per pose coordinate, and the minimum-norm
 limit-weighted efforts, scaled down together beyond a limit — written to the four mechanism
@@ -19,8 +19,8 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
-from bikesim.sim.simulation import SERVO_NUMERIC
-from bikesim.sim.unmanned import servo_field
+from bikesim.sim.exact import SERVO_NUMERIC
+from bikesim.sim.layout import SERVO
 
 
 class ServoRealization:
@@ -30,7 +30,7 @@ class ServoRealization:
         prm = [float(x) for x in mj.numeric(SERVO_NUMERIC).data]
 
         def field(name: str) -> list[float]:
-            return servo_field(prm, name)
+            return SERVO.read(prm, name)
 
         self.command = int(field("command_actuator")[0])
         self.actuators = np.array(field("actuators"), dtype=int)

@@ -29,7 +29,6 @@ from bikesim.conventions import (
     point_to_mujoco,
     steer_axis_mujoco,
 )
-from bikesim.inertia import require_triangle_inequality
 from bikesim.model import names
 from bikesim.model.common import (
     ModelOptions,
@@ -40,7 +39,7 @@ from bikesim.model.common import (
     new_rolling_spec,
     scene_xml_of,
 )
-from bikesim.parameters import ParameterError, WhippleParameters, fork_offset
+from bikesim.parameters import ParameterError, WhippleParameters, fork_offset, require_triangle_inequality
 
 #: Collision bit of the frame geoms (frame, fork, handlebar, rider, mechanism), matched by the
 #: floor's affinity: they meet the floor in both contact modes, and nothing else.  The tyres
@@ -63,7 +62,7 @@ __all__ = [
 
 def build_bicycle_spec(p: WhippleParameters, options: ModelOptions | None = None) -> mujoco.MjSpec:
     """The bicycle alone (no floor): bodies, joints, inertials, tyres, motors.  A set whose
-    principal moments break the triangle inequality is refused (:mod:`bikesim.inertia`)."""
+    principal moments break the triangle inequality is refused (:mod:`bikesim.parameters.inertia`)."""
     o = options or ModelOptions()
     require_triangle_inequality(p, option="--balance-inertia")
     if o.tyre_half_width >= 0.5 * min(p.rR, p.rF):

@@ -359,7 +359,7 @@ LINEAR_STEADY_TURN_DECIMALS = {
 # --------------------------------------------------------------------------------------
 # [C2005] C.-K. Chen, T.-S. Dao, C.-K. Yang, "Turning dynamics and equilibrium of two-wheeled
 # vehicles", J. Mech. Sci. Technol. 19 (2005) 377–387, Table 2 (selected equilibria of their
-# vehicle, bikesim.chen2005), read from the seed's garbled text: each entry with the
+# vehicle, bikesim.parameters.chen2005), read from the seed's garbled text: each entry with the
 # decimals printed; v_x's last two entries show only two legible decimals.  Units: deg,
 # rad/s, km/h (Chen's velocity components of point c in his body frame), m, N m.
 # --------------------------------------------------------------------------------------

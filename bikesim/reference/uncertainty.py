@@ -1,4 +1,4 @@
-"""The critical speeds' uncertainty from a measured set's (:mod:`bikesim.measured`).
+"""The critical speeds' uncertainty from a measured set's (:mod:`bikesim.parameters.measured`).
 
 First-order propagation, as BicycleParameters' ``uncertainties`` arithmetic does: the
 parameters are taken as independent, σ_v² = Σᵢ (∂v/∂pᵢ σᵢ)².  ∂v/∂pᵢ follows from the
@@ -17,9 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bikesim.inertia import TriangleInequalityWarning
-from bikesim.measured import MeasuredParameters
-from bikesim.parameters import ParameterError, WhippleParameters
+from bikesim.parameters import (
+    MeasuredParameters,
+    ParameterError,
+    TriangleInequalityWarning,
+    WhippleParameters,
+)
 from bikesim.reference.linear import critical_speeds, eigenvalues
 
 

@@ -210,7 +210,7 @@ def _metadata(
         "batched_episodes": sorted(run.batched),
         "stepped_episodes": sorted(run.stepped),
         "rollout_threads": run.nthread,
-        "observation_units": [{"name": name, "unit": unit} for name, unit, _, _ in u.observation_spec],
+        "observation_units": [{"key": o.key, "name": o.label, "unit": o.unit} for o in u.observation_spec],
         "arrays": described,
         "padding": "NaN after an episode's end: times and observations from index lengths + 1, "
         "the other (N, T) arrays from index lengths",

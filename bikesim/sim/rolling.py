@@ -50,6 +50,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bikesim.model import names
+from bikesim.sim.layout import EMPTY_ROW, RowKind
 
 FloatArray = NDArray[np.float64]
 
@@ -61,11 +62,6 @@ FLAT = 0.1
 #: A wheel's rolling constraints act while its lowest rim point is within this of the ground
 #: (above or below) [m].
 ENGAGE_HEIGHT = 1e-3
-#: A constraint row whose pivot (diagonal of J M⁻¹ Jᵀ) is below this fraction of the largest
-#: carries no constraint: the out-of-plane row of a planar loop closure, zero on the
-#: constraint manifold and of the order of the squared residual off it (a real row's pivot,
-#: an inverse effective mass, is at least 2e-2 of the largest here).
-EMPTY_ROW = 1e-4
 #: The exact mode's tyre–floor pairs act only deeper than this [m] (a pair margin of −TYRE_GAP).
 TYRE_GAP = 1e-3
 
@@ -217,7 +213,9 @@ class KnifeEdgeConstraints:
         first): the active-set solve of the module docstring, as the native callback does."""
         nv, nw = self.model.nv, 6
         rows = [self.J]
-        kinds = ["tangent", "tangent", "normal"] * 2 + ["connect"] * (len(self.J) - nw)
+        kinds = [RowKind.WHEEL_TANGENT, RowKind.WHEEL_TANGENT, RowKind.WHEEL_NORMAL] * 2 + [
+            RowKind.CONNECT
+        ] * (len(self.J) - nw)
         bias: list[float] = [float(x) for x in self.bias]
         velocity: list[float] = [float(x) for x in self.velocity]
         position = [0.0] * nw + [float(x) for x in self.loop_residuals.reshape(-1)]
@@ -226,7 +224,7 @@ class KnifeEdgeConstraints:
             unit[0, dof] = 1.0
             q = float(data.qpos[qadr])
             rows.append(unit)
-            kinds.append("lower" if q <= lower else "upper")
+            kinds.append(RowKind.LOWER if q <= lower else RowKind.UPPER)
             bias.append(0.0)
             velocity.append(float(data.qvel[dof]))
             position.append(q - lower if q <= lower else q - upper)
@@ -248,9 +246,9 @@ class KnifeEdgeConstraints:
             for r, k in enumerate(index.tolist()):
                 # Holonomic rows (wheel normals, loop closures, limits): feedback on velocity
                 # and position; the no-slip rows: on velocity only.
-                holonomic = kinds[k] != "tangent"
+                holonomic = kinds[k] != RowKind.WHEEL_TANGENT
                 rhs[r] -= (2.0 if holonomic else 1.0) * velocity[k] / tau
-                if kinds[k] == "normal":
+                if kinds[k] == RowKind.WHEEL_NORMAL:
                     rhs[r] -= self.heights[k // 3] / tau**2
                 elif holonomic:
                     rhs[r] -= position[k] / tau**2
@@ -264,10 +262,12 @@ class KnifeEdgeConstraints:
             lam = np.linalg.solve(A, rhs)
             released = False
             for r, k in enumerate(index.tolist()):
-                if kinds[k] == "normal" and self.unilateral and lam[r] < 0:  # the ground would pull
+                if (
+                    kinds[k] == RowKind.WHEEL_NORMAL and self.unilateral and lam[r] < 0
+                ):  # the ground would pull
                     active[3 * (k // 3) : 3 * (k // 3) + 3] = False
                     released = True
-                elif (kinds[k] == "lower" and lam[r] < 0) or (kinds[k] == "upper" and lam[r] > 0):
+                elif (kinds[k] == RowKind.LOWER and lam[r] < 0) or (kinds[k] == RowKind.UPPER and lam[r] > 0):
                     active[k] = False
                     released = True
             if not released:

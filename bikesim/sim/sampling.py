@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,9 +19,29 @@ from bikesim.parameters import ParameterError
 from bikesim.sim.physics import SimulationDiverged
 from bikesim.states import UprightState
 
-if TYPE_CHECKING:
-    from bikesim.sim.simulation import Simulation
 
+class Sampled(Protocol):
+    """What :func:`sample_run` reads of a simulation (:class:`~bikesim.sim.Simulation` and
+    :class:`~bikesim.sim.UnmannedSimulation` have it): its clock, stepping, the upright start
+    and the physical accessors, in Meijaard's conventions."""
+
+    @property
+    def timestep(self) -> float: ...
+    @property
+    def time(self) -> float: ...
+    def step(self, nstep: int = 1) -> None: ...
+    def set_upright(self, state: UprightState) -> None: ...
+    def lean(self) -> float: ...
+    def steer(self) -> float: ...
+    def yaw_roll_pitch(self) -> tuple[float, float, float]: ...
+    def forward_speed(self) -> float: ...
+    def energy(self) -> float: ...
+    def unforced(self) -> bool: ...
+    def frame_on_ground(self) -> bool: ...
+
+
+#: The simulation type a run's controls and measures are called with.
+S = TypeVar("S", bound=Sampled)
 FloatArray = NDArray[np.float64]
 
 #: An interval may miss a whole number of timesteps (or of control periods) by this
@@ -50,10 +70,10 @@ def steps_per(interval: float, unit: float, name: str, unit_name: str = "timeste
 
 
 #: A quantity sampled by :meth:`Simulation.run`: a function of the simulation (a number or an array).
-Measure = Callable[["Simulation"], "float | ArrayLike"]
+Measure = Callable[[S], "float | ArrayLike"]
 #: A controller called by :meth:`Simulation.run` at the start of every control period with
 #: the simulation and the period's start time ``k × period`` [s]; it sets ``data.ctrl``.
-Control = Callable[["Simulation", float], None]
+Control = Callable[[S, float], None]
 
 
 @dataclass(frozen=True)
@@ -79,15 +99,15 @@ class SimulationRun:
 
 
 def sample_run(
-    sim: Simulation,
+    sim: S,
     initial: UprightState | None,
     duration: float,
     sample: float = 0.01,
     *,
     fall_lean: float | None = math.radians(45.0),
-    control: Control | None = None,
+    control: Control[S] | None = None,
     period: float | None = None,
-    measure: Mapping[str, Measure] | None = None,
+    measure: Mapping[str, Measure[S]] | None = None,
 ) -> SimulationRun:
     """Step for ``duration`` s from ``initial`` (:meth:`Simulation.set_upright`, which also zeroes the
     controls; ``None``: from the current state), sampling every ``sample`` s, until the

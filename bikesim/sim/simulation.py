@@ -26,33 +26,17 @@ from bikesim.conventions import (
 )
 from bikesim.model import ModelOptions, build_scene_spec, names
 from bikesim.model.bicycle import FRAME_CONTYPE
-from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters
+from bikesim.parameters import BENCHMARK, WhippleParameters
+from bikesim.sim.exact import SERVO_NUMERIC, ExactSetup, compile_scene
 from bikesim.sim.modes import DEFAULT_MODE, check_mode
-from bikesim.sim.native import (
-    ENGAGED,
-    SLIP,
-    STATUS,
-    USERDATA,
-    install_native_callback,
-    knife_edge_layout,
-    knife_edge_size,
-    limited_joints,
-)
+from bikesim.sim.native import ENGAGED, SLIP, STATUS, install_native_callback
 from bikesim.sim.physics import Physics, SimulationDiverged
-from bikesim.sim.rolling import TYRE_GAP, KnifeEdgeConstraints
 from bikesim.sim.sampling import sample_run
 from bikesim.sim.upright import UprightPlacer
 from bikesim.states import BicycleMotion, UprightState
 
 FloatArray = NDArray[np.float64]
 
-#: Names of the custom numerics that switch the native callback's parts on for a model.
-KNIFE_EDGE_NUMERIC = "bikesim_knife_edge"
-SERVO_NUMERIC = "bikesim_servo"
-_EXACT_INTEGRATORS = {
-    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
-    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-}
 
 # qvel layout: free joint (3 world-frame linear, 3 body-frame angular), then hinges.
 _VX, _VY, _VZ, _WX, _WY, _WZ = range(6)
@@ -103,23 +87,16 @@ class Simulation(Physics):
         self.params = params
         self.mode = check_mode(mode)
         self.options = options or ModelOptions()
-        if mode == "exact" and exact_integrator not in _EXACT_INTEGRATORS:
-            raise ParameterError(
-                f"exact_integrator: must be one of {', '.join(_EXACT_INTEGRATORS)}, got {exact_integrator!r}"
-            )
+        setup = ExactSetup(baumgarte_timeconst, exact_integrator, unilateral)
         if spec is None:
             spec = build_scene_spec(params, self.options)
-        connects = [e for e in spec.equalities if e.type == mujoco.mjtEq.mjEQ_CONNECT]
-        limited = limited_joints(spec)
         self._servo = any(n.name == SERVO_NUMERIC for n in spec.numerics)
-        self._native = mode == "exact" or self._servo
+        scene = compile_scene(spec, self.mode, setup)
+        self._native = scene.native
         """Whether the native callback acts on this model (exact mode, mechanism servo)."""
-        if self._native:
-            spec.nuserdata = max(spec.nuserdata, USERDATA)
-        if mode == "exact":
-            spec.add_numeric(name=KNIFE_EDGE_NUMERIC, size=knife_edge_size(len(connects), len(limited)))
-        super().__init__(spec.compile())
+        super().__init__(scene.model)
         m = self.model
+        self.constraints = scene.constraints
         self._free_qpos = int(m.jnt_qposadr[m.joint(names.FREE_JOINT).id])
         self._steer_q = int(m.jnt_qposadr[m.joint(names.STEER).id])
         self._steer_v = int(m.jnt_dofadr[m.joint(names.STEER).id])
@@ -133,20 +110,6 @@ class Simulation(Physics):
         self._tyre_geoms = {
             m.geom(g).id: int(m.geom(g).bodyid[0]) for g in (names.REAR_TYRE, names.FRONT_TYRE)
         }
-        tau = baumgarte_timeconst if baumgarte_timeconst is not None else max(0.005, 4.0 * m.opt.timestep)
-        loops = [
-            (int(m.eq_obj1id[i]), m.eq_data[i][0:3].copy(), int(m.eq_obj2id[i]), m.eq_data[i][3:6].copy())
-            for i in range(m.neq)
-            if m.eq_type[i] == mujoco.mjtEq.mjEQ_CONNECT
-        ]
-        limits = [
-            (int(m.jnt_qposadr[j]), int(m.jnt_dofadr[j]), float(m.jnt_range[j][0]), float(m.jnt_range[j][1]))
-            for j in (m.joint(joint.name).id for joint in limited)
-        ]
-        exact = mode == "exact"
-        self.constraints = KnifeEdgeConstraints(
-            m, tau, loops if exact else (), limits if exact else (), unilateral=unilateral
-        )
         self._upright = UprightPlacer(
             m,
             self.data,
@@ -157,21 +120,6 @@ class Simulation(Physics):
             self.params.rR,
             self._rear_frame,
         )
-        if exact:
-            # The loop closures and joint limits join the rolling constraints in the callback's
-            # solve; MuJoCo's own (soft) equalities and limit rows would act after it and break
-            # the exact constraints, so both are off.  MuJoCo's contacts stay on for
-            # everything but the tyres, whose pairs only take over (through a gap) when the
-            # callback has released a wheel: lying flat, or lifted off the ground.
-            m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EQUALITY | mujoco.mjtDisableBit.mjDSBL_LIMIT
-            for pair in range(m.npair):
-                if m.pair_geom1[pair] in self._tyre_geoms or m.pair_geom2[pair] in self._tyre_geoms:
-                    # Detected only beyond TYRE_GAP of penetration, with its force growing from
-                    # there: an engaged wheel's ellipsoid never sinks that deep (and even an
-                    # inactive contact in MuJoCo's list would change its RK4 step).
-                    m.pair_margin[pair] = -TYRE_GAP
-            m.opt.integrator = _EXACT_INTEGRATORS[exact_integrator]
-            m.numeric(KNIFE_EDGE_NUMERIC).data[:] = knife_edge_layout(self.constraints)
         if self._native:
             install_native_callback()
         self._userdata, self._energy = self.data.userdata, self.data.energy

@@ -20,7 +20,7 @@ The controllers that balance and steer the unmanned bicycle build on these and l
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -50,43 +50,16 @@ from bikesim.model.unmanned import (
     joint_positions,
 )
 from bikesim.parameters import CRESCENDO, WhippleParameters
+from bikesim.sim.exact import SERVO_NUMERIC
+from bikesim.sim.layout import SERVO
 from bikesim.sim.modes import DEFAULT_MODE
-from bikesim.sim.native import PLATFORM, field_offsets
-from bikesim.sim.simulation import SERVO_NUMERIC, Simulation
+from bikesim.sim.native import PLATFORM
+from bikesim.sim.simulation import Simulation
 
 FloatArray = NDArray[np.float64]
 
 #: The force-free actuator whose control is the mechanism command (``servo=`` models).
 COMMAND_ACTUATOR = "mechanism_command"
-#: The ``bikesim_servo`` numeric of ``native/callback.c``: (name, size) of each field, in
-#: order; its offsets are the C enum ``SV_*`` (checked equal by ``tests/sim/test_native_servo.py``).
-SERVO_LAYOUT: tuple[tuple[str, int], ...] = (
-    ("command_actuator", 1),
-    ("actuators", 4),
-    ("qposadr", 4),
-    ("dofadr", 4),
-    ("psi0", 1),
-    ("b", 1),
-    ("a", 1),
-    ("L", 1),
-    ("h0", 1),
-    ("limits", 4),
-    ("stiffness", 3),
-    ("damping", 3),
-    ("hold", 3),
-    ("command_target", 3),
-    ("command_force", 3),
-    ("weight", 1),
-)
-#: Where each field of :data:`SERVO_LAYOUT` starts, and the numeric's length.
-SERVO_OFFSETS, SERVO_SIZE = field_offsets(SERVO_LAYOUT)
-
-
-def servo_field(numbers: Sequence[float], name: str) -> list[float]:
-    """The field ``name`` of a ``bikesim_servo`` numeric's data."""
-    start = SERVO_OFFSETS[name]
-    size = dict(SERVO_LAYOUT)[name]
-    return [float(x) for x in numbers[start : start + size]]
 
 
 class UnmannedSimulation(Simulation):
@@ -137,7 +110,7 @@ class UnmannedSimulation(Simulation):
                 ctrlrange=[-servo.command_range, servo.command_range],
                 ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
             )
-            spec.add_numeric(name=SERVO_NUMERIC, size=SERVO_SIZE)  # filled once compiled
+            spec.add_numeric(name=SERVO_NUMERIC, size=SERVO.size)  # filled once compiled
         super().__init__(params, mode, o, baumgarte_timeconst, exact_integrator, spec=spec)
         self.joints = MechanismJoints(self)
         self._cargo = self.model.body(CARGO).id if cargo is not None else -1
@@ -147,7 +120,7 @@ class UnmannedSimulation(Simulation):
             self.forward()
 
     def _servo_numbers(self, servo: PlatformServo) -> list[float]:
-        """The ``bikesim_servo`` numeric (:data:`SERVO_LAYOUT`)."""
+        """The ``bikesim_servo`` numeric (:data:`bikesim.sim.layout.SERVO`)."""
         m, mech = self.model, self.mechanism
         joints = PSI_JOINTS + DELTA_JOINTS
         fields: dict[str, list[float]] = {
@@ -166,9 +139,7 @@ class UnmannedSimulation(Simulation):
         for name in ("stiffness", "damping", "hold", "command_target", "command_force"):
             fields[name], numbers = numbers[:3], numbers[3:]
         fields["weight"] = numbers
-        layout = [x for name, size in SERVO_LAYOUT for x in fields[name]]
-        assert [len(fields[name]) for name, _ in SERVO_LAYOUT] == [size for _, size in SERVO_LAYOUT]
-        return layout
+        return SERVO.pack(fields)
 
     def platform(self) -> FloatArray:
         """The platform pose (u [m], w [m], B [rad]) and its rates (u̇, ẇ, Ḃ) from the joint state

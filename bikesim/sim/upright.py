@@ -35,29 +35,12 @@ from bikesim.conventions import (
     yaw_roll_pitch_from_matrix,
 )
 from bikesim.parameters import ParameterError
-from bikesim.sim.native import NativeBuildError, field_offsets, native_upright
+from bikesim.sim.layout import UPRIGHT
+from bikesim.sim.native import NativeBuildError, native_upright
 from bikesim.sim.rolling import FLAT, KnifeEdgeConstraints
 from bikesim.states import UprightState
 
 FloatArray = NDArray[np.float64]
-
-#: The parameters of ``native/upright.c``: (name, size) of each field, in order; its offsets
-#: are the C enum ``UP_*`` (checked equal by ``tests/sim/test_upright.py``).
-UPRIGHT_LAYOUT: tuple[tuple[str, int], ...] = (
-    ("free", 1),  # the free joint's qpos address
-    ("steer", 1),  # the steer hinge's qpos address
-    ("rear", 1),  # the rear wheel body
-    ("front", 1),  # the front wheel body
-    ("radii", 2),  # rear, front [m]
-    ("z0", 1),  # the starting height [m]
-    ("steer_angle", 1),  # [rad]
-    ("q0", 4),  # heading and lean: the frame's quaternion at zero pitch
-    ("converged", 1),
-    ("on_ground", 1),
-    ("flat", 1),
-)
-#: Where each field of :data:`UPRIGHT_LAYOUT` starts, and the parameters' length.
-UPRIGHT_OFFSETS, UPRIGHT_SIZE = field_offsets(UPRIGHT_LAYOUT)
 
 #: Newton stops once both heights are below this [m] (or a step below 1e-16) ...
 CONVERGED = 1e-14
@@ -98,16 +81,16 @@ class UprightPlacer:
         self._points: list[tuple[float, float, float] | None] = [None, None]
         self._jacr = np.zeros((3, model.nv))
         self._native = _native_functions()
-        self._prm = np.zeros(UPRIGHT_SIZE)
+        self._prm = np.zeros(UPRIGHT.size)
         fields: dict[str, list[float]] = {
             "free": [free_qpos], "steer": [steer_qpos], "rear": [constraints.bodies[0]],
             "front": [constraints.bodies[1]], "radii": list(constraints.radii), "z0": [rR],
             "converged": [CONVERGED], "on_ground": [ON_GROUND], "flat": [FLAT],
         }  # fmt: skip
         for name, value in fields.items():
-            self._prm[UPRIGHT_OFFSETS[name] : UPRIGHT_OFFSETS[name] + len(value)] = value
-        self._steer_at = UPRIGHT_OFFSETS["steer_angle"]
-        self._q0_at = slice(UPRIGHT_OFFSETS["q0"], UPRIGHT_OFFSETS["q0"] + 4)
+            self._prm[UPRIGHT.slice(name)] = value
+        self._steer_at = UPRIGHT.offsets["steer_angle"]
+        self._q0_at = UPRIGHT.slice("q0")
         self._out = np.zeros(6)
         self._given = np.zeros(3)
         # The addresses the C functions take, found once (each lookup costs a microsecond).

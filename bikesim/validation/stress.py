@@ -45,7 +45,7 @@ def random_action_stress(env_id: str, mode: str, steps: int, seed: int = 0) -> S
     base: Any = env.unwrapped
     space = env.observation_space
     assert isinstance(space, gym.spaces.Box)
-    names = [entry[0] for entry in base.observation_spec]
+    names = [entry.key for entry in base.observation_spec]
     bound = np.maximum(np.abs(space.low), np.abs(space.high))
     result = StressResult(env_id, mode, largest_ratio=dict.fromkeys(names, 0.0))
     env.action_space.seed(seed)

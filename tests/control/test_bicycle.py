@@ -64,9 +64,9 @@ def test_turn_reference_is_an_equilibrium_of_the_linear_model(lqr: LQRController
 
 
 def test_observation_indices_follow_the_environment() -> None:
-    assert [OBSERVATION[i][0].split()[0] for i in control.OBS_STATE] == ["lean", "steer", "lean", "steer"]
-    assert OBSERVATION[control.OBS_SPEED][1] == "m/s"
-    assert OBSERVATION[control.OBS_HEADING_ERROR][0].startswith("heading error")
+    assert [OBSERVATION[i].key for i in control.OBS_STATE] == ["lean", "steer", "lean_rate", "steer_rate"]
+    assert OBSERVATION[control.OBS_SPEED].unit == "m/s"
+    assert OBSERVATION[control.OBS_HEADING_ERROR].key == "heading_error"
 
 
 def test_policy_from_parameters_is_clipped() -> None:

@@ -107,7 +107,7 @@ def test_v0_pickles_with_its_own_arguments() -> None:
     env = UnmannedBicycleEnvV0(zero_tilt=True)
     env.reset(seed=0)
     copy = pickle.loads(pickle.dumps(env))
-    assert copy.zero_tilt and "zero_mechanism" not in copy._init_kwargs
+    assert copy.zero_tilt and "zero_mechanism" not in copy.definition.arguments
     action = np.array([0.0, 1.0, 5.0], dtype=np.float32)
     np.testing.assert_array_equal(env.step(action)[0], copy.step(action)[0])
 

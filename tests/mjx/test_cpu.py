@@ -42,3 +42,22 @@ def test_importing_it_after_jax_computed_says_how_to_set_it() -> None:
     done = _python("import jax.numpy as jnp; jnp.zeros(1) + 1; import bikesim.mjx")
     assert done.returncode != 0 and "RuntimeWarning" in done.stderr
     assert f"set XLA_FLAGS={SCHEDULER_FLAG} before JAX's first computation" in done.stderr
+
+
+def test_importing_it_prints_nothing() -> None:
+    """MJX's "Failed to import warp" lines (stdout, where ``--json`` goes) are held back."""
+    done = _python("import bikesim.mjx.physics, bikesim.mjx.env")
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout == ""
+    assert "warp" not in done.stderr.lower()
+
+
+def test_the_mjx_extra_pins_mujoco_and_mujoco_mjx_to_one_version() -> None:
+    import tomllib
+
+    pyproject = tomllib.loads((Path(__file__).resolve().parents[2] / "pyproject.toml").read_text())
+    pins = dict(r.split("==") for r in pyproject["project"]["optional-dependencies"]["mjx"] if "==" in r)
+    assert pins["mujoco"] == pins["mujoco-mjx"]
+    from importlib.metadata import version
+
+    assert version("mujoco") == version("mujoco-mjx"), "mujoco and mujoco-mjx installed at two versions"

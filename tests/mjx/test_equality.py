@@ -33,7 +33,7 @@ def test_connect_rows_equal_mujoco_c() -> None:
     rows = d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
     assert rows.sum() == 3  # the one connect
 
-    physics = BatchedPhysics(sim)
+    physics = BatchedPhysics(sim.model)
     data = physics.put(d)
     got = jax.jit(physics.forward)(data)
     without = jax.jit(lambda x: mjx.forward(physics.model, x))(data)

@@ -9,8 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from bikesim.chen2005 import CHEN2005, POINT_C, TABLE1
-from bikesim.parameters import PRESETS, fork_offset
+from bikesim.parameters import CHEN2005, POINT_C, PRESETS, TABLE1, fork_offset
 from bikesim.reference import published
 
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "chen2005_table2.py"

@@ -11,8 +11,7 @@ import warnings
 import numpy as np
 import pytest
 
-from bikesim.inertia import TriangleInequalityWarning
-from bikesim.parameters import BENCHMARK, ParameterError, WhippleParameters
+from bikesim.parameters import BENCHMARK, ParameterError, TriangleInequalityWarning, WhippleParameters
 from bikesim.reference.nonlinear import Torques
 from bikesim.reference.steady_turn import NoSteadyTurn, SteadyTurnSolver
 from bikesim.reference.turn_domain import domain_violation, normal_forces

@@ -141,7 +141,7 @@ def test_json_sidecar(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
         assert entry["unit"]
     assert meta["arrays"]["actions"]["unit"] == "N m"
     assert meta["arrays"]["info_energy"]["unit"] == "J"
-    assert [u["unit"] for u in meta["observation_units"]] == [o[1] for o in OBSERVATION]
+    assert [u["unit"] for u in meta["observation_units"]] == [o.unit for o in OBSERVATION]
     assert "T" in meta["created"] and meta["created"].endswith("+00:00")
 
 

@@ -5,8 +5,6 @@ and ``mujoco.rollout``, the numeric's layout equal in C and Python, clear errors
 from __future__ import annotations
 
 import math
-import re
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -18,7 +16,7 @@ from bikesim.model.unmanned import DELTA_JOINTS, PSI_JOINTS
 from bikesim.parameters import CRESCENDO
 from bikesim.reference.standstill import load_shift_servo
 from bikesim.sim import SimulationDiverged, UprightState
-from bikesim.sim.unmanned import COMMAND_ACTUATOR, SERVO_OFFSETS, SERVO_SIZE, UnmannedSimulation
+from bikesim.sim.unmanned import COMMAND_ACTUATOR, UnmannedSimulation
 
 LIGHT = MECHANISM_PRESETS["light-4kg"]
 PROTOTYPE = MECHANISM_PRESETS["prototype"]
@@ -68,14 +66,6 @@ def test_native_servo_equals_the_python_realization(kind: str, mode: str, timest
     assert swing > (0.1 if kind == "rotation" else 0.05)  # the platform really turned or shifted
     assert worst_lean <= 1e-9
     assert worst_pose <= 1e-9
-
-
-def test_the_servo_layout_is_the_one_the_c_code_reads() -> None:
-    """Every field of SERVO_LAYOUT starts where the C enum SV_* says, and the sizes agree."""
-    source = (Path(__file__).resolve().parents[2] / "bikesim" / "sim" / "native" / "callback.c").read_text()
-    enum = {name.lower(): int(value) for name, value in re.findall(r"\bSV_([A-Z0-9_]+) = (\d+)", source)}
-    assert enum.pop("size") == SERVO_SIZE
-    assert enum == {name.lower(): offset for name, offset in SERVO_OFFSETS.items()}
 
 
 def test_native_servo_runs_in_multithreaded_rollouts() -> None:

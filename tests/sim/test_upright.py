@@ -3,9 +3,6 @@ put the bicycle on the constraint manifold."""
 
 from __future__ import annotations
 
-import re
-from pathlib import Path
-
 import mujoco
 import numpy as np
 import pytest
@@ -13,7 +10,6 @@ import pytest
 from bikesim.parameters import ParameterError
 from bikesim.sim import Simulation
 from bikesim.sim.unmanned import UnmannedSimulation
-from bikesim.sim.upright import UPRIGHT_OFFSETS, UPRIGHT_SIZE
 from bikesim.states import UprightState
 
 
@@ -66,11 +62,3 @@ def test_no_configuration_is_a_named_error(native: bool) -> None:
     sim = Simulation(mode="exact")
     with pytest.raises(ParameterError, match="^state: no configuration with both wheels on the ground"):
         sim._upright.place(UprightState(speed=1.0, lean=1.5, steer=1.5), native=native)
-
-
-def test_the_upright_layout_is_the_one_the_c_code_reads() -> None:
-    """Every field of UPRIGHT_LAYOUT starts where the C enum UP_* says, and the sizes agree."""
-    source = (Path(__file__).resolve().parents[2] / "bikesim" / "sim" / "native" / "upright.c").read_text()
-    enum = {name.lower(): int(value) for name, value in re.findall(r"\bUP_([A-Z0-9_]+) = (\d+)", source)}
-    assert enum.pop("size") == UPRIGHT_SIZE
-    assert enum == UPRIGHT_OFFSETS

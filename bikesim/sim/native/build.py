@@ -27,10 +27,12 @@ import tempfile
 from collections.abc import Sequence
 from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import mujoco
 
+from bikesim.sim.layout import HEADER_NAME, STATUS_MESSAGES, c_header, layout_hash
+from bikesim.sim.layout import USERDATA as USERDATA_LAYOUT
 from bikesim.sim.rolling import ENGAGE_HEIGHT, FLAT, KnifeEdgeConstraints
 
 SOURCE = Path(__file__).resolve().parent / "callback.c"
@@ -38,32 +40,18 @@ SOURCE = Path(__file__).resolve().parent / "callback.c"
 #: reset (``upright.c``; :mod:`bikesim.sim.upright`).
 SOURCES = (SOURCE, SOURCE.with_name("upright.c"))
 CALLBACK = "bikesim_control"
-#: Slots of ``mjData.userdata`` the callback needs (``BIKESIM_USERDATA`` in ``callback.c``).
-USERDATA = 16
+#: Slots of ``mjData.userdata`` the callback needs (:data:`~bikesim.sim.layout.USERDATA`).
+USERDATA = USERDATA_LAYOUT.size
 #: ``userdata[0]``: 0, or the first failure the callback met; ``userdata[1]``: its time [s].
-STATUS = {
-    1: "the constraint matrix of the exact mode is singular",
-    2: "the tilt mechanism reached a singular pose",
-    3: "the model is too large for the native callback",
-}
+STATUS = {int(status): message for status, message in STATUS_MESSAGES.items()}
 #: ``userdata[4:6]``: 1.0 while the rear / front wheel's rolling constraints act (exact mode).
-ENGAGED = slice(4, 6)
+ENGAGED = USERDATA_LAYOUT.slice("engaged")
 #: ``userdata[6:8]``: the rear / front tyre's slip speed at its knife-edge contact [m/s]
 #: (exact mode; 0 for a wheel lying flat), as of the callback's last evaluation.
-SLIP = slice(6, 8)
+SLIP = USERDATA_LAYOUT.slice("slip")
 #: ``userdata[8:14]``: the platform pose (u [m], w [m], B [rad]) and its rates of the tilt
 #: realization, as of its last evaluation at a step start.
-PLATFORM = slice(8, 14)
-
-
-def field_offsets(layout: Sequence[tuple[str, int]]) -> tuple[dict[str, int], int]:
-    """Where each field of a parameter layout — (name, size) pairs, in order, as a C enum of
-    offsets reads it — starts, and the layout's length."""
-    offsets, start = {}, 0
-    for name, size in layout:
-        offsets[name] = start
-        start += size
-    return offsets, start
+PLATFORM = USERDATA_LAYOUT.slice("platform")
 
 
 def limited_joints(spec: mujoco.MjSpec) -> list[Any]:
@@ -100,6 +88,45 @@ def knife_edge_layout(constraints: KnifeEdgeConstraints) -> list[float]:
     return [float(x) for x in layout]
 
 
+class KnifeEdgeFields(NamedTuple):
+    """A ``bikesim_knife_edge`` numeric read back (:func:`read_knife_edge_layout`)."""
+
+    tau: float
+    wheels: tuple[tuple[int, float], ...]
+    """(body id, radius [m]) of each wheel."""
+    connects: tuple[tuple[int, tuple[float, ...], int, tuple[float, ...]], ...]
+    """(body a, anchor in a, body b, anchor in b) of each loop closure."""
+    limits: tuple[tuple[int, int, float, float], ...]
+    """(qpos address, dof address, lower, upper) of each limited joint."""
+    flat: float
+    engage_height: float
+    unilateral: bool
+
+
+def read_knife_edge_layout(numbers: Sequence[float]) -> KnifeEdgeFields:
+    """The fields of a ``bikesim_knife_edge`` numeric, read as the callback reads them (the
+    inverse of :func:`knife_edge_layout`): what a model carries is all an engine needs."""
+    x = [float(v) for v in numbers]
+    nwheel = int(x[0])
+    wheels = tuple((int(x[2 + 2 * i]), x[3 + 2 * i]) for i in range(nwheel))
+    at = 2 + 2 * nwheel
+    connects = []
+    for _ in range(int(x[at])):
+        a, b, anchors = int(x[at + 1]), int(x[at + 2]), tuple(x[at + 3 : at + 9])
+        connects.append((a, anchors[:3], b, anchors[3:]))
+        at += 8
+    at += 1
+    limits = []
+    for _ in range(int(x[at])):
+        q, v, lo, hi = x[at + 1 : at + 5]
+        limits.append((int(q), int(v), lo, hi))
+        at += 4
+    flat, engage, unilateral = x[at + 1 : at + 4]
+    if at + 4 != len(x):
+        raise ValueError(f"bikesim_knife_edge: {len(x)} numbers, the layout reads {at + 4}")
+    return KnifeEdgeFields(x[1], wheels, tuple(connects), tuple(limits), flat, engage, unilateral != 0.0)
+
+
 class NativeBuildError(RuntimeError):
     """The native callback could not be compiled or loaded."""
 
@@ -119,7 +146,7 @@ def _mujoco_library() -> Path:
 
 def _target() -> Path:
     lib = _mujoco_library()
-    sources = b"".join(source.read_bytes() for source in SOURCES)
+    sources = b"".join(source.read_bytes() for source in SOURCES) + c_header().encode()
     key = hashlib.sha256(sources + mujoco.__version__.encode() + str(lib).encode()).hexdigest()[:16]
     return _cache_dir() / f"callback-{key}{sysconfig.get_config_var('SHLIB_SUFFIX') or '.so'}"
 
@@ -162,9 +189,10 @@ def _compile(target: Path) -> None:
         ) from None
     with tmp_dir as tmp:
         out = Path(tmp) / target.name
+        (Path(tmp) / HEADER_NAME).write_text(c_header(), encoding="utf-8")
         include = str(lib.parent / "include")
-        cmd = [compiler, "-O2", "-shared", "-fPIC", "-I", include, *map(str, SOURCES), "-o", str(out),
-               str(lib), f"-Wl,-rpath,{lib.parent}", "-lm"]  # fmt: skip
+        cmd = [compiler, "-O2", "-shared", "-fPIC", "-I", include, "-I", tmp, *map(str, SOURCES), "-o",
+               str(out), str(lib), f"-Wl,-rpath,{lib.parent}", "-lm"]  # fmt: skip
         try:
             result = subprocess.run(cmd, capture_output=True, text=True, check=False)
         except OSError as exc:
@@ -197,29 +225,62 @@ def library_path() -> Path:
     return target
 
 
+def _layout_matches(library: ctypes.CDLL) -> bool:
+    """Whether ``library`` was compiled against this package's layouts (the generated
+    header's :func:`~bikesim.sim.layout.layout_hash`, which the library returns)."""
+    try:
+        function = library.bikesim_layout_hash
+    except AttributeError:
+        return False
+    function.argtypes, function.restype = [], ctypes.c_int
+    return int(function()) == layout_hash()
+
+
+def _load(path: Path) -> ctypes.CDLL | None:
+    """The library at ``path`` if it loads and has this package's layouts, else ``None``."""
+    try:
+        library = ctypes.CDLL(str(path))
+    except OSError:  # verified, yet it does not load (e.g. built for another platform)
+        return None
+    return library if _layout_matches(library) else None
+
+
 @cache
 def native_library() -> ctypes.CDLL:
     """The compiled library (loaded once per process).  A cached library that is not the one
-    built (truncated, zeroed, replaced: :func:`library_path` checks its digest) or does not
-    load is rebuilt once; failures name their stage (cache, compile or load)."""
+    built (truncated, zeroed, replaced: :func:`library_path` checks its digest), does not load
+    or was compiled against other layouts (:mod:`bikesim.sim.layout`) is rebuilt once;
+    failures name their stage (cache, compile or load)."""
     path = library_path()
+    library = _load(path)
+    if library is not None:
+        return library
     try:
-        return ctypes.CDLL(str(path))
-    except OSError:  # verified, yet it does not load (e.g. built for another platform)
-        try:
-            path.unlink()
-        except OSError as exc:
-            raise NativeBuildError(
-                f"cache: the cached native callback {str(path)!r} does not load and cannot be removed "
-                f"({exc.strerror or exc}); set BIKESIM_CACHE_DIR to a writable folder"
-            ) from None
-        _compile(path)
-        try:
-            return ctypes.CDLL(str(path))
-        except OSError as exc:
-            raise NativeBuildError(
-                f"load: the freshly built native callback {str(path)!r} does not load: {exc}"
-            ) from None
+        path.unlink()
+    except OSError as exc:
+        raise NativeBuildError(
+            f"cache: the cached native callback {str(path)!r} does not load and cannot be removed "
+            f"({exc.strerror or exc}); set BIKESIM_CACHE_DIR to a writable folder"
+        ) from None
+    _compile(path)
+    # Loaded from a copy under a name of its own: the dynamic loader hands back a library it
+    # already loaded from the same path (the rejected one), however the file has changed.
+    fresh = path.with_name(f"{path.stem}-{os.getpid()}{path.suffix}")
+    try:
+        shutil.copyfile(path, fresh)
+        library = ctypes.CDLL(str(fresh))
+    except OSError as exc:
+        raise NativeBuildError(
+            f"load: the freshly built native callback {str(path)!r} does not load: {exc}"
+        ) from None
+    finally:
+        fresh.unlink(missing_ok=True)
+    if not _layout_matches(library):
+        raise NativeBuildError(
+            f"load: the freshly built native callback {str(path)!r} does not report the layouts of "
+            "bikesim.sim.layout (bikesim_layout_hash)"
+        )
+    return library
 
 
 def _function(name: str) -> Any:

@@ -20,7 +20,7 @@
  *         limit[4], stiffness[3], damping[3], hold[3], command_target[3], command_force[3],
  *         weight]
  *
- *    at the offsets SV_* below (bikesim.sim.unmanned.SERVO_LAYOUT, checked equal by test).
+ *    at the offsets SV_* of the generated bikesim_layout.h (bikesim.sim.layout.SERVO).
  *
  * 2. "bikesim_knife_edge" (the exact contact mode): the knife-edge rolling constraints of the
  *    wheels, the loop closures (connects) and joint limits, solved together for the
@@ -59,52 +59,21 @@
 #include <math.h>
 #include <mujoco/mujoco.h>
 
+#include "bikesim_layout.h"
+
 #define MAX_WHEELS 4
 #define MAX_CONNECTS 4
 #define MAX_LIMITS 8
 #define MAX_ROWS (3 * MAX_WHEELS + 3 * MAX_CONNECTS + MAX_LIMITS)
 #define MAX_NV 64
 
-/* d->userdata slots (the model must have at least BIKESIM_USERDATA of them). */
-enum {
-  UD_STATUS = 0,       /* 0, or the first failure (STATUS_*) */
-  UD_STATUS_TIME = 1,  /* simulation time of that failure [s] */
-  UD_SERVO_TIME = 2,   /* the time of the step start at which the efforts were computed [s] */
-  UD_SERVO_STAGE4 = 3, /* 1 once RK4's last stage of that step has been seen */
-  UD_ENGAGED = 4,      /* per wheel (2 slots): 1 while its rolling constraints act */
-  UD_SLIP = 6,         /* per wheel (2 slots): horizontal speed of its material contact point */
-  UD_PLATFORM = 8,     /* servo: platform pose (u, w, B) and its rates at the step start (6 slots) */
-  BIKESIM_USERDATA = 16
-};
-/* A constraint row whose pivot is below this fraction of the largest carries no constraint
- * (bikesim.sim.rolling.EMPTY_ROW). */
-#define EMPTY_ROW 1e-4
-
-/* Offsets in the "bikesim_servo" numeric (bikesim.sim.unmanned.SERVO_LAYOUT). */
-enum {
-  SV_COMMAND_ACTUATOR = 0,
-  SV_ACTUATORS = 1,
-  SV_QPOSADR = 5,
-  SV_DOFADR = 9,
-  SV_PSI0 = 13,
-  SV_B = 14,
-  SV_A = 15,
-  SV_L = 16,
-  SV_H0 = 17,
-  SV_LIMITS = 18,
-  SV_STIFFNESS = 22,
-  SV_DAMPING = 25,
-  SV_HOLD = 28,
-  SV_COMMAND_TARGET = 31,
-  SV_COMMAND_FORCE = 34,
-  SV_WEIGHT = 37,
-  SV_SIZE = 38
-};
-
-enum { STATUS_SINGULAR_CONSTRAINTS = 1, STATUS_SINGULAR_MECHANISM = 2, STATUS_TOO_LARGE = 3 };
+/* The layouts (userdata slots UD_*, the servo numeric SV_*, row kinds ROW_*, STATUS_*,
+ * EMPTY_ROW) come from bikesim/sim/layout.py, which generates this header at build
+ * time; the library reports its hash back to the loader. */
+int bikesim_layout_hash(void) { return BIKESIM_LAYOUT_HASH; }
 
 static void fail(const mjModel* m, mjData* d, int status) {
-  if (m->nuserdata >= BIKESIM_USERDATA && d->userdata[UD_STATUS] == 0) {
+  if (m->nuserdata >= UD_SIZE && d->userdata[UD_STATUS] == 0) {
     d->userdata[UD_STATUS] = status;
     d->userdata[UD_STATUS_TIME] = d->time;
   }
@@ -329,7 +298,6 @@ static void connect_rows(const mjModel* m, mjData* d, const mjtNum* c, int nconn
 }
 
 /* Kinds of constraint rows. */
-enum { ROW_WHEEL_TANGENT, ROW_WHEEL_NORMAL, ROW_CONNECT, ROW_LOWER, ROW_UPPER };
 
 static void constraints(const mjModel* m, mjData* d, const mjtNum* prm) {
   int nv = m->nv, nwheel = (int)prm[0];
@@ -459,7 +427,7 @@ static void constraints(const mjModel* m, mjData* d, const mjtNum* prm) {
     mju_mulMatTVec(qfrc, J, lam, n, nv);
     mju_addTo(d->qfrc_passive, qfrc, nv);
   }
-  if (m->nuserdata >= BIKESIM_USERDATA)
+  if (m->nuserdata >= UD_SIZE)
     for (int i = 0; i < nwheel && i < 2; i++) {
       d->userdata[UD_ENGAGED + i] = active[3 * i];
       d->userdata[UD_SLIP + i] = flatness[i] >= flat ? sqrt(vel_all[3 * i] * vel_all[3 * i] +
@@ -472,7 +440,7 @@ static void constraints(const mjModel* m, mjData* d, const mjtNum* prm) {
 void bikesim_control(const mjModel* m, mjData* d) {
   int servo = mj_name2id(m, mjOBJ_NUMERIC, "bikesim_servo");
   int knife = mj_name2id(m, mjOBJ_NUMERIC, "bikesim_knife_edge");
-  if (servo >= 0 && m->nuserdata >= BIKESIM_USERDATA)
+  if (servo >= 0 && m->nuserdata >= UD_SIZE)
     mechanism_servo(m, d, m->numeric_data + m->numeric_adr[servo]);
   if (knife >= 0) constraints(m, d, m->numeric_data + m->numeric_adr[knife]);
 }

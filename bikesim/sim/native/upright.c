@@ -17,8 +17,8 @@
  * rates): the six rolling rows J G u = 0 solved for the unknowns (Gaussian elimination with
  * partial pivoting), J the point Jacobian at each lowest rim point.
  *
- * The parameters (prm), built by bikesim/sim/upright.py (UPRIGHT_LAYOUT, whose offsets are
- * the UP_* enum below, checked equal by test):
+ * The parameters (prm), built by bikesim/sim/upright.py (bikesim.sim.layout.UPRIGHT: the
+ * UP_* offsets of the generated bikesim_layout.h):
  *
  *      [free_qposadr, steer_qposadr, rear_body, front_body, radius[2], z0, steer, q0[4],
  *       converged, on_ground, flat]
@@ -26,22 +26,10 @@
 #include <math.h>
 #include <mujoco/mujoco.h>
 
+#include "bikesim_layout.h"
+
 #define UPRIGHT_MAX_NV 64
 
-enum {
-  UP_FREE = 0,
-  UP_STEER = 1,
-  UP_REAR = 2,
-  UP_FRONT = 3,
-  UP_RADII = 4,
-  UP_Z0 = 6,
-  UP_STEER_ANGLE = 7,
-  UP_Q0 = 8,
-  UP_CONVERGED = 12,
-  UP_ON_GROUND = 13,
-  UP_FLAT = 14,
-  UP_SIZE = 15
-};
 
 /* Heights and pitch slopes of both lowest rim points at (b, z); their points into p. */
 static void heights(const mjModel* m, mjData* d, const mjtNum* prm, mjtNum b, mjtNum z, mjtNum h[2],

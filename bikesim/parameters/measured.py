@@ -23,7 +23,8 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bikesim.parameters import ParameterError, WhippleParameters, read_parameter_text
+from bikesim.parameters.files import read_parameter_text
+from bikesim.parameters.whipple import ParameterError, WhippleParameters
 
 #: Suffix of a BicycleParameters benchmark file after the bicycle's name.
 BENCHMARK_SUFFIX = "Benchmark.txt"

@@ -53,7 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bikesim.parameters import WhippleParameters
+from bikesim.parameters.whipple import WhippleParameters
 
 Vector = tuple[float, float, float]
 

@@ -1,13 +1,14 @@
-"""Principal moments of the bicycle's four bodies, the triangle inequality, and the minimal
-adjustment that restores it (:func:`balance_inertia`).
+"""Principal moments of the bicycle's four bodies and the triangle inequality, read by field
+name from a :class:`~bikesim.parameters.WhippleParameters` (this module imports none).
 
 A rigid body's principal moments obey I₁ + I₂ ≥ I₃.  Sets measured by the pendulum method
 (the BicycleParameters data set) sometimes break it by a few percent of I₃ — measurement
 error.  The linear and nonlinear reference models are well defined all the same (they use
 the tensor as given), so such a set is accepted with a :class:`TriangleInequalityWarning`;
 MuJoCo refuses a body whose moments break it, so the MuJoCo model is built only from a set
-that obeys it, by default refused with a one-line error (:func:`require_triangle_inequality`)
-and, on request, from :func:`balance_inertia`'s adjustment.
+that obeys it, by default refused with a one-line error
+(:func:`~bikesim.parameters.require_triangle_inequality`) and, on request, from
+:func:`~bikesim.parameters.balance_inertia`'s adjustment.
 
 The adjustment is the nearest tensor (Frobenius norm) that obeys the inequality with the
 principal axes kept: with excess e = I₃ − I₁ − I₂ > 0 the moments become I₁ + e/3, I₂ + e/3,
@@ -21,13 +22,8 @@ adjusted set, which the caller must ask for knowingly.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from bikesim.parameters import WhippleParameters
 
 #: Relative tolerance of the inequality: the benchmark wheels lie within 0.5 % of the
 #: thin-disk limit I_yy = 2 I_xx, so equality is allowed up to floating-point round-off.
@@ -81,7 +77,8 @@ def principal_moments(xx: float, yy: float, zz: float, xz: float) -> tuple[float
     return a, b, c
 
 
-def _tensor(p: WhippleParameters, fields: tuple[str | None, ...]) -> tuple[float, float, float, float]:
+def body_tensor(p: object, fields: tuple[str | None, ...]) -> tuple[float, float, float, float]:
+    """(I_xx, I_yy, I_zz, I_xz) of one body of ``p`` from its :data:`BODIES` fields [kg m²]."""
     xx_name, yy_name, zz_name, xz_name = fields
     assert xx_name is not None and yy_name is not None
     xx, yy = getattr(p, xx_name), getattr(p, yy_name)
@@ -90,15 +87,15 @@ def _tensor(p: WhippleParameters, fields: tuple[str | None, ...]) -> tuple[float
     return xx, yy, zz, xz
 
 
-def body_moments(p: WhippleParameters) -> list[tuple[str, tuple[str, ...], tuple[float, float, float]]]:
+def body_moments(p: object) -> list[tuple[str, tuple[str, ...], tuple[float, float, float]]]:
     """(body, its inertia fields, its ascending principal moments) for the four bodies of ``p``."""
     return [
-        (body, tuple(f for f in fields if f is not None), principal_moments(*_tensor(p, fields)))
+        (body, tuple(f for f in fields if f is not None), principal_moments(*body_tensor(p, fields)))
         for body, fields in BODIES.items()
     ]
 
 
-def triangle_excesses(p: WhippleParameters) -> list[TriangleExcess]:
+def triangle_excesses(p: object) -> list[TriangleExcess]:
     """The bodies of ``p`` that break the triangle inequality (empty when none does)."""
     out = []
     for body, names, principal in body_moments(p):
@@ -106,53 +103,3 @@ def triangle_excesses(p: WhippleParameters) -> list[TriangleExcess]:
         if excess > TRIANGLE_RTOL * principal[2]:
             out.append(TriangleExcess(body, names, principal, excess))
     return out
-
-
-def require_triangle_inequality(p: WhippleParameters, option: str = "balance_inertia=True") -> None:
-    """Raise :class:`~bikesim.parameters.ParameterError` (one line, the body named, and the
-    ``option`` that builds the adjusted set) if a body of ``p`` breaks the inequality."""
-    from bikesim.parameters import ParameterError
-
-    excesses = triangle_excesses(p)
-    if excesses:
-        e = excesses[0]
-        raise ParameterError(
-            f"{e.describe()}; MuJoCo cannot simulate such a body: {option} builds it with each principal "
-            f"moment moved by {e.excess / 3:.4g} kg m² (bikesim.inertia.balance_inertia)"
-        )
-
-
-def balance_inertia(p: WhippleParameters) -> tuple[WhippleParameters, dict[str, tuple[float, float]]]:
-    """(The nearest set that obeys the inequality, ``{field: (old, new)}`` of what changed);
-    ``p`` itself and ``{}`` when it already does (see the module docstring)."""
-    changes: dict[str, tuple[float, float]] = {}
-    for e in triangle_excesses(p):
-        fields = BODIES[e.body]
-        xx, yy, zz, xz = _tensor(p, fields)
-        xx_name, yy_name, zz_name, xz_name = fields
-        assert xx_name is not None and yy_name is not None
-        shift = (e.excess + BALANCE_MARGIN * e.principal[2]) / 3.0
-        new: dict[str, float] = {}
-        if zz_name is None or xz_name is None:  # a wheel: principal (I_xx, I_xx, I_yy), I_yy the largest
-            new = {xx_name: xx + shift, yy_name: yy - shift}
-        elif yy == e.principal[2]:
-            # I_yy is the largest: the x–z block's two moments both grow, s·identity keeps its axes.
-            new = {yy_name: yy - shift, xx_name: xx + shift, zz_name: zz + shift}
-        else:
-            # I_yy is one of the two smaller moments: it grows; of the x–z block's two, the larger
-            # (the largest moment) shrinks and the smaller grows, its eigenvectors kept.
-            angle = 0.5 * math.atan2(2.0 * xz, xx - zz)  # axis of the block's larger eigenvalue
-            c2, s2, sc = math.cos(angle) ** 2, math.sin(angle) ** 2, math.sin(angle) * math.cos(angle)
-            d_high, d_low = -shift, shift
-            new = {
-                yy_name: yy + shift,
-                xx_name: xx + d_high * c2 + d_low * s2,
-                zz_name: zz + d_high * s2 + d_low * c2,
-                xz_name: xz + (d_high - d_low) * sc,
-            }
-        for name, value in new.items():
-            if value != getattr(p, name):
-                changes[name] = (getattr(p, name), value)
-    if not changes:
-        return p, {}
-    return dataclasses.replace(p, **{k: v for k, (_, v) in changes.items()}), changes

@@ -21,30 +21,16 @@ Proc. R. Soc. A 463 (2007) 1955–1982, doi:10.1098/rspa.2007.1857.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import numbers
-import tomllib
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-from bikesim.inertia import TriangleInequalityWarning, body_moments, triangle_excesses
-from bikesim.inputfiles import InputFileError, read_small_text
+from bikesim.parameters.inertia import TriangleInequalityWarning, body_moments, triangle_excesses
 
-__all__ = [
-    "BENCHMARK",
-    "CRESCENDO",
-    "PRESETS",
-    "ParameterError",
-    "WhippleParameters",
-    "load_parameters",
-    "real_number",
-    "resolve_parameters",
-    "save_parameters",
-]
+__all__ = ["ParameterError", "WhippleParameters", "fork_offset", "real_number"]
 
 
 class ParameterError(ValueError):
@@ -90,8 +76,8 @@ class WhippleParameters:
     Construction validates every rule (see :meth:`validate`) and raises
     :class:`ParameterError`; nothing is clamped.  Principal moments that break the triangle
     inequality (measurement error in measured sets) give a
-    :class:`~bikesim.inertia.TriangleInequalityWarning` instead: the reference models are
-    defined for them, the MuJoCo model is not (:mod:`bikesim.inertia`).  Make variants with
+    :class:`~bikesim.parameters.inertia.TriangleInequalityWarning` instead: the reference models are
+    defined for them, the MuJoCo model is not (:mod:`bikesim.parameters.inertia`).  Make variants with
     :func:`dataclasses.replace`.
     """
 
@@ -282,137 +268,3 @@ def fork_offset(p: WhippleParameters) -> float:
     ``d3 = cos(lam) (rF tan(lam) - c)``.
     """
     return math.cos(p.lam) * (p.rF * math.tan(p.lam) - p.c)
-
-
-BENCHMARK = WhippleParameters(
-    w=1.02, c=0.08, lam=math.pi / 10.0, g=9.81,
-    rR=0.3, mR=2.0, IRxx=0.0603, IRyy=0.12,
-    xB=0.3, zB=-0.9, mB=85.0, IBxx=9.2, IByy=11.0, IBzz=2.8, IBxz=2.4,
-    xH=0.9, zH=-0.7, mH=4.0, IHxx=0.05892, IHyy=0.06, IHzz=0.00708, IHxz=-0.00756,
-    rF=0.35, mF=3.0, IFxx=0.1405, IFyy=0.28,
-)  # fmt: skip
-"""The benchmark bicycle of Meijaard et al. (2007), Table 1 ("values are exact").
-
-Meijaard, Papadopoulos, Ruina & Schwab, Proc. R. Soc. A 463 (2007) 1955–1982,
-doi:10.1098/rspa.2007.1857.
-"""
-
-CRESCENDO = WhippleParameters(
-    w=1.101, c=0.0832912572138, lam=0.366519142919, g=9.81,
-    rR=0.339954958444, mR=3.96, IRxx=0.0966455697105, IRyy=0.143776919744,
-    xB=0.312073833522, zB=-0.525854751698, mB=9.18,
-    IBxx=0.499733285449, IByy=1.11746960046, IBzz=0.73927170227, IBxz=-0.0148407505732,
-    xH=0.906569561251, zH=-0.802835004591, mH=4.57,
-    IHxx=0.3840330428, IHyy=0.363142461888, IHzz=0.166357442859, IHxz=-0.0777986089409,
-    rF=0.342550408285, mF=3.545, IFxx=0.0954028662773, IFyy=0.165623459942,
-)  # fmt: skip
-"""A riderless bicycle: the Batavus Crescendo Deluxe measured by J. K. Moore, "Human
-Control of a Bicycle", PhD dissertation, University of California, Davis, 2012 (the
-``bicycleparameters`` package data ``data/bicycles/Crescendo/Parameters/
-CrescendoBenchmark.txt``; mean values, the ± measurement uncertainties dropped).  The
-base of the unmanned bicycle (issue #4)."""
-
-from bikesim.chen2005 import CHEN2005  # noqa: E402  (built from WhippleParameters above)
-
-#: Named parameter sets that the CLI accepts in place of a file path.
-PRESETS: dict[str, WhippleParameters] = {"benchmark": BENCHMARK, "crescendo": CRESCENDO, "chen2005": CHEN2005}
-
-
-def load_parameters(path: str | Path) -> WhippleParameters:
-    """Read a ``.toml`` or ``.json`` file whose keys are exactly the 26 symbols."""
-    return WhippleParameters.from_dict(read_parameter_file(path), source=Path(path).name)
-
-
-def read_parameter_text(path: Path) -> str:
-    """The UTF-8 text of a parameter file: a regular file of at most 1 MiB
-    (:func:`~bikesim.inputfiles.read_small_text`; errors name the file and the cause)."""
-    try:
-        return read_small_text(path, "parameter file")
-    except InputFileError as exc:
-        raise ParameterError(str(exc)) from None
-
-
-def read_parameter_file(path: str | Path) -> dict[str, Any]:
-    """The table of a ``.toml`` or ``.json`` parameter file (errors name the file and the rule)."""
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in (".toml", ".json"):
-        raise ParameterError(f"{path.name}: parameter file must end in .toml or .json")
-    text = read_parameter_text(path)
-    try:
-        if suffix == ".toml":
-            values = tomllib.loads(text)
-        else:
-            values = json.loads(text, object_pairs_hook=_unique_keys)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
-        raise ParameterError(f"{path.name}: not valid {suffix[1:].upper()} ({exc})") from None
-    except RecursionError:
-        raise ParameterError(f"{path.name}: nested too deeply to be a parameter table") from None
-    except ParameterError:
-        raise
-    except ValueError as exc:  # e.g. Python's limit on the digits of an integer
-        raise ParameterError(f"{path.name}: a value cannot be read as a number ({exc})") from None
-    if not isinstance(values, dict):
-        raise ParameterError(f"{path.name}: must be a table of symbol = value, got {type(values).__name__}")
-    return values
-
-
-def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    """JSON object hook: a repeated key is an error (TOML forbids it too)."""
-    out: dict[str, Any] = {}
-    for key, value in pairs:
-        if key in out:
-            raise ParameterError(f"{key}: key appears more than once")
-        out[key] = value
-    return out
-
-
-def save_parameters(params: WhippleParameters, path: str | Path) -> None:
-    """Write a ``.toml`` or ``.json`` file with the 26 symbols (round-trips exactly)."""
-    write_parameter_file(params.to_dict(), path)
-
-
-def write_parameter_file(values: Mapping[str, Any], path: str | Path) -> None:
-    """Write a table of numbers — flat, or of named sub-tables of numbers — as ``.toml`` or
-    ``.json`` (floats as their shortest round-tripping ``repr``, valid in both)."""
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".json":
-        text = json.dumps(values, indent=2) + "\n"
-    elif suffix == ".toml":
-        flat = "".join(f"{k} = {v!r}\n" for k, v in values.items() if not isinstance(v, Mapping))
-        tables = [
-            f"[{name}]\n" + "".join(f"{k} = {v!r}\n" for k, v in table.items())
-            for name, table in values.items()
-            if isinstance(table, Mapping)
-        ]
-        text = "\n".join([flat, *tables] if flat else tables)
-    else:
-        raise ParameterError(f"{path.name}: parameter file must end in .toml or .json")
-    path.write_text(text, encoding="utf-8")
-
-
-def resolve_parameters(spec: str | Path | WhippleParameters) -> WhippleParameters:
-    """A preset name (``benchmark``), a path to a ``.toml``/``.json`` file, a BicycleParameters
-    ``<Name>Benchmark.txt`` file or bicycle folder (nominal values; :mod:`bikesim.measured`),
-    or parameters."""
-    from bikesim.measured import is_benchmark_spec, read_benchmark_file
-
-    if isinstance(spec, WhippleParameters):
-        return spec
-    if not isinstance(spec, str | Path):
-        raise ParameterError(
-            f"params: must be a preset name ({', '.join(PRESETS)}), a path or WhippleParameters, "
-            f"got {type(spec).__name__}"
-        )
-    if isinstance(spec, str) and spec in PRESETS:
-        return PRESETS[spec]
-    if is_benchmark_spec(spec):
-        return read_benchmark_file(spec).nominal
-    path = Path(spec)
-    if path.suffix.lower() not in (".toml", ".json"):
-        raise ParameterError(
-            f"params: {str(spec)!r} is neither a preset ({', '.join(PRESETS)}) nor a .toml/.json file, "
-            "a BicycleParameters <Name>Benchmark.txt or a bicycle folder"
-        )
-    return load_parameters(path)

@@ -1,0 +1,119 @@
+"""What an environment is, as data: its arguments, its action map and bounds, its
+observation table, its control period and its episode rules — one frozen, self-checking
+:class:`EnvDefinition` that the gymnasium env exposes (``env.definition``) and its batched
+twin (:mod:`bikesim.mjx.env`) is built from, so that neither reads the other's internals."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bikesim.envs.observations import Entry
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ActionMap:
+    """Which actuator (``data.ctrl`` index) each action entry drives, the action box (the
+    actuators' ``ctrlrange``), and the actuators held at zero whatever the action (a locked or
+    free steer, an ablated mechanism); every other control is zero."""
+
+    actuators: tuple[int, ...]
+    low: tuple[float, ...]
+    high: tuple[float, ...]
+    nu: int
+    """The model's number of actuators."""
+    zeroed: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        n = len(self.actuators)
+        if not (len(self.low) == len(self.high) == n) or n == 0:
+            raise ValueError(
+                f"actions: {n} actuators with {len(self.low)} lower and {len(self.high)} upper bounds"
+            )
+        if len(set(self.actuators)) != n or not all(
+            0 <= a < self.nu for a in (*self.actuators, *self.zeroed)
+        ):
+            raise ValueError(
+                f"actions: actuators {self.actuators} (zeroed {self.zeroed}) must be distinct, "
+                f"in [0, {self.nu})"
+            )
+        for lo, hi in zip(self.low, self.high, strict=True):
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError(f"actions: each bound must be finite with low < high, got [{lo}, {hi}]")
+
+    @property
+    def is_ctrl(self) -> bool:
+        """Whether an action is ``data.ctrl`` itself (each actuator in order, none held)."""
+        return self.actuators == tuple(range(self.nu)) and not self.zeroed
+
+    def ctrl(self, action: Any) -> FloatArray:
+        """``data.ctrl`` for (clipped) actions of shape (..., n): each on its actuator, the
+        held ones and any other control zero."""
+        action = np.asarray(action, dtype=float)
+        out = np.zeros((*action.shape[:-1], self.nu))
+        out[..., list(self.actuators)] = action
+        out[..., list(self.zeroed)] = 0.0
+        return out
+
+
+@dataclass(frozen=True)
+class EnvDefinition:
+    """An environment as data (see the module docstring)."""
+
+    env_class: str
+    """The gymnasium env's class name (``BicycleEnv``, ``UnmannedBicycleEnv``, …)."""
+    arguments: Mapping[str, Any]
+    """The constructor arguments it was made with (read-only; the env re-made from them is
+    the same env)."""
+    actions: ActionMap
+    observations: tuple[Entry, ...]
+    timestep: float
+    """The physics timestep [s]."""
+    frame_skip: int
+    """Physics steps per env step."""
+    target_speed: float
+    initial_speed: float
+    reset_noise_scale: float
+    fall_lean: float
+    speed_tolerance: float
+    """The episode ends when the speed is more than this from the target [m/s] (inf: never)."""
+    between_steps: tuple[str, ...] = field(default=())
+    """What acts between the physics steps of an env step beyond the action (``pushes``,
+    ``speed_hold``): a backend that cannot apply them refuses the definition."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "arguments", MappingProxyType(dict(self.arguments)))
+        if not (self.timestep > 0 and isinstance(self.frame_skip, int) and self.frame_skip >= 1):
+            raise ValueError(
+                f"definition: timestep {self.timestep} and frame_skip {self.frame_skip} must be positive"
+            )
+        for entry in self.observations:
+            if not entry.low < entry.high:
+                raise ValueError(
+                    f"definition: observation {entry.key!r} has bounds [{entry.low}, {entry.high}]"
+                )
+        if len({entry.key for entry in self.observations}) != len(self.observations):
+            raise ValueError("definition: observation keys must be unique")
+        if not 0 < self.fall_lean < math.pi / 2:
+            raise ValueError(f"definition: fall_lean {self.fall_lean} must be in (0, pi/2)")
+
+    @property
+    def dt(self) -> float:
+        """The control period: ``frame_skip`` × ``timestep`` [s]."""
+        return self.timestep * self.frame_skip
+
+    @property
+    def observation_low(self) -> FloatArray:
+        return np.array([entry.low for entry in self.observations])
+
+    @property
+    def observation_high(self) -> FloatArray:
+        return np.array([entry.high for entry in self.observations])
