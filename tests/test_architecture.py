@@ -1,6 +1,6 @@
 """The layer rules of ``docs/architecture.md`` hold for every import of the package.
 
-The rules are stated once, in ``scripts/architecture.py`` (which also draws the figure and
+The rules are stated once, in ``scripts/checks/architecture.py`` (which also draws the figure and
 writes the module table); this test reads every module's imports from its syntax tree and
 checks them against the rules.
 """
@@ -14,7 +14,7 @@ from types import ModuleType
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "architecture.py"
+SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "checks" / "architecture.py"
 
 
 @pytest.fixture(scope="module")

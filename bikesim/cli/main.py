@@ -81,7 +81,7 @@ equilibrium, ``equilibria`` finds no steady turn at a lean (after the whole tabl
 --video`` lacks imageio or a GL context); ``compare`` exits with 1 when a quantity exceeds its
 tolerance, after printing the whole report; 130 when interrupted (Ctrl-C) and 143 when
 terminated (SIGTERM), quietly, leaving no temporary file.  Every figure of these rules is
-counted by ``scripts/reliability.py`` (``docs/reliability.md``).
+counted by ``scripts/checks/reliability.py`` (``docs/reliability.md``).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Seeded episodes of a policy on a bikesim environment, summarized (the controller evaluations).
 
 :func:`run_episode` runs one episode and returns an :class:`EpisodeResult`;
-``scripts/evaluate_controllers.py`` runs 100 seeded episodes per setting with it;
+``scripts/train/evaluate_controllers.py`` runs 100 seeded episodes per setting with it;
 :func:`evaluate_policy` gives the success rate of a run of seeded episodes.
 """
 

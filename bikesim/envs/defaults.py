@@ -1,6 +1,6 @@
 """Each environment's default contact mode, control period and timesteps (no mujoco).
 
-Chosen by measurement: ``scripts/choose_env_defaults.py`` measures accuracy against the
+Chosen by measurement: ``scripts/bench/choose_env_defaults.py`` measures accuracy against the
 reference and simulated seconds per wall second side by side for candidate settings and
 picks the most accurate one that meets the speed floors (``docs/results/env_defaults.md``).
 The control period belongs to the task and stays when the contact mode changes; the

@@ -5,7 +5,7 @@ disturbances, the steer's freedom, the episode length) and a success criterion, 
 the design study's authority figures (``docs/unmanned_design.md``): the disturbances sit where
 the steer-and-mechanism LQR holds them and the steer alone does not.  Make one with
 :func:`bikesim.envs.make_scenario` (``gymnasium.make`` of ``UnmannedBicycle-v1`` with these
-arguments; any of them can be overridden); ``scripts/mechanism_tasks.py`` evaluates the LQR
+arguments; any of them can be overridden); ``scripts/train/mechanism_tasks.py`` evaluates the LQR
 baselines and the trained policies on them (``docs/rl/unmanned/mechanism_tasks.md``).
 
 * ``standstill`` — a track stand: at rest (target speed 0), steer free, pushed sideways at

@@ -186,7 +186,7 @@ class UnmannedParameters:
         return cls(bicycle, mechanism)
 
 
-#: The design study's prototype (``scripts/mechanism_design.py`` → ``docs/unmanned_design.md``):
+#: The design study's prototype (``scripts/studies/mechanism_design.py`` → ``docs/unmanned_design.md``):
 #: a 15 kg payload (a 24 cm box of groceries or parcels, 70 % of the riderless bicycle's mass)
 #: on the crossbar at the default mount, ±100 mm of stroke and ±45° of branch rotation (±185 mm
 #: of lateral travel), 40 N m geared motors and 1.5 kN ball screws.  The default mechanism of

@@ -4,7 +4,7 @@
 (``jax.jit(jax.vmap(...))`` over the seeds) from the gymnasium env's reset states with the
 same seeded actions, and returns the largest differences of observation and reward while
 the gymnasium episode runs, and the episodes whose termination step differs.  Used by
-``tests/mjx/test_equivalence.py`` (in float64) and ``scripts/mjx_equivalence.py``.
+``tests/mjx/test_equivalence.py`` (in float64) and ``scripts/checks/mjx_equivalence.py``.
 """
 
 from __future__ import annotations

@@ -83,7 +83,7 @@ def canonical_entries(
 ) -> dict[str, list[list[Any]]]:
     """The Appendix A formulas in any number type: ``p`` has the 26 symbols as attributes (floats,
     or e.g. ``mpmath.mpf`` with ``mpmath.sin``/``cos`` for the 50-digit recomputations of
-    ``scripts/recompute_benchmark_numbers.py``); M, C1, K0, K2 as nested lists."""
+    ``scripts/regen/recompute_benchmark_numbers.py``); M, C1, K0, K2 as nested lists."""
     sl, cl = sin(p.lam), cos(p.lam)
     IRzz, IFzz = p.IRxx, p.IFxx  # axisymmetric wheels
     # Whole bicycle T (A1–A6): total mass, centre of mass and inertia about the rear contact.

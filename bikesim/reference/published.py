@@ -25,7 +25,7 @@ transcriptions are the sources, and several independent ones agree:
   ``moorepants/dissertation`` ``tables/eom/nonlin.html`` (commit 674a9edb).
 
 Constants marked "recomputed, not published" were not found in print; they come from the
-50-digit recomputation of ``scripts/recompute_benchmark_numbers.py`` (mpmath, the exact
+50-digit recomputation of ``scripts/regen/recompute_benchmark_numbers.py`` (mpmath, the exact
 Table 1 parameters; → ``docs/results/benchmark_numbers.md``), which
 ``tests/reference/test_linear.py`` reruns, and are kept here so that the tests type in no
 numbers of their own.
@@ -199,7 +199,7 @@ WEAVE_BIFURCATION_SPEED = 0.68428307889246
 WEAVE_BIFURCATION_ROOT = 3.78290405129320
 
 #: Verification finding, not published: the largest deviation of the five Table 2(a) values
-#: above from their 50-digit recomputation (``scripts/recompute_benchmark_numbers.py``) from
+#: above from their 50-digit recomputation (``scripts/regen/recompute_benchmark_numbers.py``) from
 #: the exact Table 1 parameters (v_c: 1.1e-14; v_w: 6e-15; v_d: 4e-15; root and frequency: < 1e-14).  The
 #: printed values are float64 results, not correctly rounded: v_w and v_c are off by one
 #: unit in the 14th decimal, more than tolerance(14).
@@ -333,7 +333,7 @@ BASU_MANDAL_SIGNIFICANT_DIGITS = {
 }
 
 # --------------------------------------------------------------------------------------
-# Linear steady-turn checks: recomputed, not published (``scripts/recompute_benchmark_numbers.py``,
+# Linear steady-turn checks: recomputed, not published (``scripts/regen/recompute_benchmark_numbers.py``,
 # 50 digits; the closed forms below).
 # Hands-free (T_δ = 0) turns bifurcate from straight running at v = v_c along the null
 # vector of g K0 + v_c² K2.  With steer torque, the roll row (g K0 + v² K2)[0]·[φ, δ] = 0

@@ -18,10 +18,10 @@ from bikesim.mechanism.parameters import UnmannedParameters, save_unmanned_param
 from bikesim.parameters import BENCHMARK, save_parameters
 
 
-def _reliability_script():  # the malformed values are scripts/reliability.py's, one list for both
+def _reliability_script():  # the malformed values are scripts/checks/reliability.py's, one list for both
     import importlib.util
 
-    path = Path(__file__).resolve().parents[2] / "scripts" / "reliability.py"
+    path = Path(__file__).resolve().parents[2] / "scripts" / "checks" / "reliability.py"
     spec = importlib.util.spec_from_file_location("reliability", path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
@@ -168,7 +168,7 @@ def test_fuzzed_policy_files(tmp_path: Path, capsys: pytest.CaptureFixture[str])
 def test_fuzzed_env_arguments(env_id: str) -> None:
     """Constructor arguments given malformed values: accepted, or a ``ValueError`` whose message
     starts with the argument's name (gymnasium's own ``render_mode`` and ``max_episode_steps``
-    handling aside); ``scripts/reliability.py`` counts every case."""
+    handling aside); ``scripts/checks/reliability.py`` counts every case."""
     rng = np.random.default_rng(7)
     keys = _SCRIPT.env_arguments(env_id)
     for _ in range(30):

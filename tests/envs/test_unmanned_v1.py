@@ -215,7 +215,7 @@ def test_hands_free_speed_is_inside_the_prototypes_self_stable_range() -> None:
 
 def test_scenario_docstring_impulses_are_the_design_studys() -> None:
     """The rejected impulses the scenarios' docstring quotes are those of the committed design
-    study (``docs/results/mechanism_design.json``, ``scripts/mechanism_design.py``)."""
+    study (``docs/results/mechanism_design.json``, ``scripts/studies/mechanism_design.py``)."""
     import json
     from pathlib import Path
 

@@ -90,7 +90,9 @@ def test_committed_assets_are_current(tmp_path) -> None:
     fresh = write_assets(BENCHMARK, tmp_path)
     for path in fresh:
         committed = names.ASSETS_DIR / path.name
-        assert committed.read_text() == path.read_text(), f"{committed} is stale: run scripts/build_model.py"
+        assert committed.read_text() == path.read_text(), (
+            f"{committed} is stale: run scripts/regen/build_model.py"
+        )
 
 
 def test_scene_file_compiles_to_the_built_model() -> None:

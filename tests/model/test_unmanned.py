@@ -85,7 +85,7 @@ def test_committed_unmanned_assets_are_current_and_exact(tmp_path) -> None:
 
     for fresh in write_unmanned_assets(CRESCENDO, PROTOTYPE, tmp_path):
         assert (ASSETS_DIR / fresh.name).read_text() == fresh.read_text(), (
-            f"{fresh.name}: run scripts/build_model.py"
+            f"{fresh.name}: run scripts/regen/build_model.py"
         )
     from_file = mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "unmanned_scene.xml"))
     spec = build_unmanned_spec(CRESCENDO, PROTOTYPE)

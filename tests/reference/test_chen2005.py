@@ -12,7 +12,7 @@ import pytest
 from bikesim.parameters import CHEN2005, POINT_C, PRESETS, TABLE1, fork_offset
 from bikesim.reference import published
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "chen2005_table2.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "studies" / "chen2005_table2.py"
 
 
 def _script():

@@ -319,7 +319,7 @@ def test_recomputed_constants_are_the_scripts() -> None:
     import importlib.util
     from pathlib import Path
 
-    path = Path(__file__).resolve().parents[2] / "scripts" / "recompute_benchmark_numbers.py"
+    path = Path(__file__).resolve().parents[2] / "scripts" / "regen" / "recompute_benchmark_numbers.py"
     spec = importlib.util.spec_from_file_location("recompute_benchmark_numbers", path)
     assert spec is not None and spec.loader is not None
     script = importlib.util.module_from_spec(spec)

@@ -165,7 +165,7 @@ def test_committed_assets_are_current(tmp_path) -> None:
     for fresh in write_vehicle_assets(VEHICLE_PRESETS, tmp_path):
         committed = VEHICLE_ASSETS_DIR / fresh.name
         assert committed.read_text(encoding="utf-8") == fresh.read_text(encoding="utf-8"), (
-            f"{committed.name} is stale: run python scripts/build_vehicles.py"
+            f"{committed.name} is stale: run python scripts/regen/build_vehicles.py"
         )
     assert (VEHICLE_ASSETS_DIR / "README.md").exists()
 

@@ -53,7 +53,7 @@ def test_measured_centre_matches_the_closed_form(kind: str) -> None:
     assert m.centre_error <= 0.005
     assert m.centre_measured is not None and m.centre_closed_form is not None
     lag = SPEED * m.timestep
-    # Measured: 0.951 of v dt for every vehicle (scripts/validate_vehicles.py).
+    # Measured: 0.951 of v dt for every vehicle (scripts/studies/validate_vehicles.py).
     assert m.centre_measured[0] - m.centre_closed_form[0] == pytest.approx(lag, rel=0.06)
 
 

@@ -191,9 +191,9 @@ def test_bad_inputs_are_named() -> None:
 
 
 def test_mujoco_onset_script_quick(tmp_path: Path) -> None:
-    """The MuJoCo comparison (scripts/sliding_onset.py --quick): the same axle slides first,
+    """The MuJoCo comparison (scripts/studies/sliding_onset.py --quick): the same axle slides first,
     at the closed-form lateral acceleration within the issue's 2 %."""
-    script = Path(__file__).resolve().parents[2] / "scripts" / "sliding_onset.py"
+    script = Path(__file__).resolve().parents[2] / "scripts" / "studies" / "sliding_onset.py"
     spec = importlib.util.spec_from_file_location("sliding_onset", script)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)

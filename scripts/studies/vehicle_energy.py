@@ -1,0 +1,224 @@
+"""The seed's failed experiment redone (issue #6, item 4): coasting for 460 s at 2 m/s.
+
+Fève & Huret (1998, §VI.C–D) rolled a 0.2 m wheel at 2 m/s in Working Model 3D: the
+faceted wheel bounced and lost its energy, the 460 s run took 2 hours, and their car
+stopped after a few seconds.  Here, in MuJoCo's fast contact mode:
+
+* ``wheel``: one vehicle wheel on an ideal vertical guide (a lone wheel falls over;
+  :func:`bikesim.vehicles.model.build_wheel_rig_spec`), rolling straight;
+* ``car``: the free-rolling car, steer 0;
+* ``car, 8° turn``: the same car coasting on a steady Ackermann turn, where the friction
+  lag's creep (≈ (v²/R) × timestep, ``docs/vehicles.md``) dissipates energy — at the default
+  timestep and at a quarter of it, to show that the loss is proportional to the timestep.
+
+Kinetic energy loss (E(0) − E(460 s)) / E(0) (goal ≤ 0.1 %), the largest |E(t) − E(0)| / E(0),
+and the wall-clock time of each run.  Writes docs/results/vehicle_energy.{json,md} and the
+figure docs/figures/vehicle_energy.png.
+
+    python scripts/studies/vehicle_energy.py              # 460 s per run (about 2 minutes in all)
+    python scripts/studies/vehicle_energy.py --duration 20
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # scripts/: common.py
+from common import provenance, splice
+
+from bikesim.vehicles.kinematics import instant_centre
+from bikesim.vehicles.model import VehicleOptions
+from bikesim.vehicles.parameters import VEHICLE_PRESETS
+from bikesim.vehicles.sim import VehicleSimulation, WheelRig
+
+ROOT = Path(__file__).resolve().parents[2]
+DOC = ROOT / "docs" / "vehicles.md"
+SPEED = 2.0
+DURATION = 460.0
+SAMPLE = 0.5
+GOAL = 1e-3
+TURN_DEG = 8.0
+DEFAULT_DT = VehicleOptions().timestep
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    timestep: float
+    make: Callable[[VehicleOptions], WheelRig | VehicleSimulation]
+    steer_deg: float | None = None
+    """The car's steer (None: the wheel)."""
+
+
+def predicted_loss_rate(steer_deg: float, timestep: float) -> float:
+    """Estimated friction-lag power [W] of the car on a steady turn: ½ M a² dt.
+
+    The tyres carry the centripetal force M a (a = v²/R, R from the closed-form centre to
+    the rear axle centre) while their contact points creep at ≈ a dt; the lag is restored
+    within each step, so the mean creep is taken as half of it (an estimate, checked by
+    the measured loss)."""
+    p = VEHICLE_PRESETS["car"]
+    centre = instant_centre(p.wheels(p.steer_angles(math.radians(steer_deg)))).point
+    if centre is None:
+        return 0.0
+    a = SPEED**2 / math.hypot(*centre)
+    return 0.5 * p.total_mass * a**2 * timestep
+
+
+def _wheel(o: VehicleOptions) -> WheelRig:
+    rig = WheelRig(VEHICLE_PRESETS["car"], o)
+    rig.set_state(SPEED)
+    return rig
+
+
+def _car(steer_deg: float) -> Callable[[VehicleOptions], VehicleSimulation]:
+    def make(o: VehicleOptions) -> VehicleSimulation:
+        p = VEHICLE_PRESETS["car"]
+        sim = VehicleSimulation(p, options=o)
+        sim.set_state(SPEED, p.steer_angles(math.radians(steer_deg)))
+        return sim
+
+    return make
+
+
+CASES = (
+    Case("wheel", DEFAULT_DT, _wheel),
+    Case("car", DEFAULT_DT, _car(0.0), 0.0),
+    Case(f"car, {TURN_DEG:g}° turn", DEFAULT_DT, _car(TURN_DEG), TURN_DEG),
+    Case(f"car, {TURN_DEG:g}° turn", DEFAULT_DT / 4, _car(TURN_DEG), TURN_DEG),
+)
+
+
+def run(case: Case, duration: float) -> dict[str, Any]:
+    """Coast for ``duration``; kinetic energy every SAMPLE seconds and the wall-clock time."""
+    sim = case.make(VehicleOptions(timestep=case.timestep))
+    every = round(SAMPLE / case.timestep)
+    samples = round(duration / SAMPLE)
+    t, energy = [sim.time], [sim.kinetic_energy()]
+    wall = time.perf_counter()
+    for _ in range(samples):
+        sim.step(every)
+        t.append(sim.time)
+        energy.append(sim.kinetic_energy())
+    wall = time.perf_counter() - wall
+    e = np.array(energy)
+    predicted = None
+    if case.steer_deg is not None:
+        predicted = predicted_loss_rate(case.steer_deg, case.timestep) * (t[-1] - t[0]) / float(e[0])
+    return {
+        "case": case.name,
+        "timestep_s": case.timestep,
+        "duration_s": t[-1],
+        "steps": samples * every,
+        "wall_s": wall,
+        "real_time_factor": t[-1] / wall,
+        "initial_energy_j": float(e[0]),
+        "loss": float((e[0] - e[-1]) / e[0]),
+        "predicted_loss": predicted,
+        "max_deviation": float(np.max(np.abs(e - e[0])) / e[0]),
+        "pass": bool((e[0] - e[-1]) / e[0] <= GOAL),
+        "t": t,
+        "energy_j": e.tolist(),
+    }
+
+
+def markdown(result: dict[str, Any]) -> str:
+    out = [
+        "# Coasting energy over 460 s (generated by scripts/studies/vehicle_energy.py)",
+        "",
+        f"MuJoCo {result['mujoco']}, fast contact mode, {SPEED:g} m/s from a no-slip start. Loss: "
+        "(E(0) − E(end)) / E(0) of the kinetic energy (goal ≤ 0.1 %); deviation: max |E(t) − E(0)| / E(0). "
+        "The seed's Working Model 3D run of the wheel took 2 hours for 460 s and lost its energy.",
+        "",
+        "| case | timestep [ms] | simulated [s] | E(0) [J] | loss | predicted ½ M a² dt | max deviation "
+        "| goal | wall-clock [s] | × real time |",
+        "|---|---:|---:|---:|---:|---:|---:|---|---:|---:|",
+    ]
+    for r in result["runs"]:
+        predicted = "-" if r["predicted_loss"] is None else format(r["predicted_loss"], ".2e")
+        out.append(
+            f"| {r['case']} | {1e3 * r['timestep_s']:g} | {r['duration_s']:.0f} | "
+            f"{r['initial_energy_j']:.3f} "
+            f"| {r['loss']:.2e} | {predicted} "
+            f"| {r['max_deviation']:.2e} | {'yes' if r['pass'] else 'NO'} | "
+            f"{r['wall_s']:.1f} | {r['real_time_factor']:.0f} |"
+        )
+    turns = [r for r in result["runs"] if "turn" in r["case"]]
+    if len(turns) == 2:
+        ratio = turns[0]["loss"] / turns[1]["loss"]
+        out += [
+            "",
+            f"Turning loss ratio, timestep {1e3 * turns[0]['timestep_s']:g} ms over "
+            f"{1e3 * turns[1]['timestep_s']:g} ms: {ratio:.3f} (a loss proportional to the timestep gives "
+            f"{turns[0]['timestep_s'] / turns[1]['timestep_s']:g}).",
+        ]
+    return "\n".join(out) + "\n"
+
+
+def plot(result: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    for r in result["runs"]:
+        t, e = np.array(r["t"]), np.array(r["energy_j"])
+        label = f"{r['case']}, {1e3 * r['timestep_s']:g} ms"
+        top.plot(t, e, label=label)
+        bottom.plot(t, 100.0 * (e - e[0]) / e[0], label=label)
+    bottom.axhline(-100.0 * GOAL, color="k", linestyle="--", linewidth=0.8, label="goal: −0.1 %")
+    top.set_ylabel("kinetic energy [J]")
+    top.set_ylim(bottom=0.0)
+    top.set_title(f"Coasting at {SPEED:g} m/s in MuJoCo (fast contact mode)")
+    top.legend(fontsize=8)
+    bottom.set_ylabel("(E − E(0)) / E(0) [%]")
+    bottom.set_xlabel("time [s]")
+    bottom.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--duration", type=float, default=DURATION, help="simulated seconds per run")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs", help="docs folder (results/, figures/)")
+    args = parser.parse_args(argv)
+    if not (math.isfinite(args.duration) and args.duration >= SAMPLE):
+        parser.error(f"--duration: must be >= {SAMPLE} s")
+    runs = []
+    for case in CASES:
+        runs.append(run(case, args.duration))
+        r = runs[-1]
+        print(
+            f"{r['case']}, {1e3 * r['timestep_s']:g} ms: loss {r['loss']:.2e}, {r['wall_s']:.1f} s",
+            flush=True,
+        )
+    result = {**provenance(), "speed_m_s": SPEED, "goal": GOAL, "runs": runs}
+    results = args.out / "results"
+    results.mkdir(parents=True, exist_ok=True)
+    (results / "vehicle_energy.json").write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+    (results / "vehicle_energy.md").write_text(markdown(result), encoding="utf-8")
+    plot(result, args.out / "figures" / "vehicle_energy.png")
+    if args.out == ROOT / "docs":
+        splice(DOC, "vehicle-energy", markdown(result), Path(__file__))
+    print(f"wrote {results / 'vehicle_energy.json'}, vehicle_energy.md, figures/vehicle_energy.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
