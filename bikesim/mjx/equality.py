@@ -1,4 +1,4 @@
-"""The J̇v term of ``connect`` equality constraints, which MuJoCo C has and MJX 4.1 lacks.
+"""The J̇v term of ``connect`` equality constraints, which MuJoCo C has and MJX (4.1, 4.2) lacks.
 
 Since MuJoCo 4 the C engine subtracts the velocity-product acceleration J̇v of each
 ``connect`` (and ``weld``) equality from that constraint's reference acceleration

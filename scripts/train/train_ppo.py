@@ -78,12 +78,14 @@ class Preset:
 
 #: The unmanned bicycle's tilt-study task on v0 (see the module docstring).
 TILT_TASK: dict[str, Any] = {"task": "balance", "target_speed": 1.5, "initial_lean_range": 0.2}
-#: Environment steps of each scenario's training runs (each run ≤ 60 CPU-minutes here).
+#: Environment steps of each scenario's training runs (each run ≤ 60 CPU-minutes here; the
+#: ablations get the same).  ``hands-free-carry``: 10⁶ (28–30 CPU-min) — at 6·10⁵, with the
+#: cargo ramp ending at 3.6·10⁵, one seed of three still dropped 8 % of its episodes.
 SCENARIO_TIMESTEPS = {
     "standstill": 1_000_000,
     "low-speed": 1_000_000,
     "hands-free-heading": 600_000,
-    "hands-free-carry": 600_000,
+    "hands-free-carry": 1_000_000,
 }
 #: The initial exploration noise of each scenario (log standard deviation, normalized actions):
 #: at rest and at 0.25 m/s a noise of the whole pedal range ends every episode within a few

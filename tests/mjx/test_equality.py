@@ -1,6 +1,6 @@
 """The unmanned bicycle's loop closure on MJX has MuJoCo C's reference acceleration.
 
-MuJoCo C subtracts J̇v from a connect's reference acceleration; MJX 4.1 does not, and
+MuJoCo C subtracts J̇v from a connect's reference acceleration; MJX (4.1, 4.2) does not, and
 :class:`bikesim.mjx.equality.ConnectBias` adds it.  At a state where the mechanism moves
 fast, MJX's connect rows and its constrained acceleration equal C's ``mj_forward``.
 Skipped without the ``mjx`` extra.
