@@ -89,9 +89,6 @@ class BicycleEnvConfig:
         """The arguments as keywords (the values themselves, not copies)."""
         return {name: getattr(self, name) for name in self.argument_names()}
 
-    def replace(self: C, **changes: Any) -> C:
-        return dataclasses.replace(self, **changes)
-
 
 @dataclass(frozen=True)
 class UnmannedEnvConfig(BicycleEnvConfig):

@@ -18,6 +18,7 @@ round only releases rows, as in the callback).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,7 +28,7 @@ import mujoco
 from mujoco import mjx
 from mujoco.mjx._src import support  # jac_dot: mj_jacDot's MJX counterpart (pinned version)
 
-from bikesim.sim.exact import KNIFE_EDGE_NUMERIC
+from bikesim.sim.exact import KNIFE_EDGE_NUMERIC, ExactSetup
 from bikesim.sim.layout import EMPTY_ROW, RowKind
 from bikesim.sim.native.build import read_knife_edge_layout
 from bikesim.sim.rolling import ENGAGE_HEIGHT, FLAT, KnifeEdgeConstraints
@@ -58,8 +59,8 @@ class RollingLayout:
         of the model, no loop closures or limits), for the upright start."""
         names = [m.numeric(i).name for i in range(m.nnumeric)]
         if KNIFE_EDGE_NUMERIC not in names:
-            wheels = cls.from_constraints(KnifeEdgeConstraints(m, max(0.005, 4.0 * m.opt.timestep)))
-            return cls(wheels.wheels, (), (), wheels.tau, False, exact=False)
+            wheels = KnifeEdgeConstraints(m, ExactSetup().tau(m))  # a fast-mode model's: no loops, limits
+            return dataclasses.replace(cls.from_constraints(wheels), exact=False)
         f = read_knife_edge_layout(m.numeric(KNIFE_EDGE_NUMERIC).data)
         if (f.flat, f.engage_height) != (FLAT, ENGAGE_HEIGHT):
             raise ValueError(

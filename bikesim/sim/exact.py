@@ -62,6 +62,8 @@ class CompiledScene:
     constraints: KnifeEdgeConstraints
     """In the exact mode: the wheels, loop closures and joint limits the callback enforces;
     in the fast mode: the wheels alone (the upright start's rolling rows)."""
+    servo: bool
+    """Whether the scene carries a ``bikesim_servo`` numeric (the mechanism servo)."""
     native: bool
     """Whether the native callback acts on the model (the exact mode, a mechanism servo)."""
 
@@ -74,7 +76,8 @@ def compile_scene(spec: mujoco.MjSpec, mode: str, setup: ExactSetup | None = Non
     exact = mode == "exact"
     limited = limited_joints(spec)
     connects = [e for e in spec.equalities if e.type == mujoco.mjtEq.mjEQ_CONNECT]
-    native = exact or any(n.name == SERVO_NUMERIC for n in spec.numerics)
+    servo = any(n.name == SERVO_NUMERIC for n in spec.numerics)
+    native = exact or servo
     if native:
         spec.nuserdata = max(spec.nuserdata, USERDATA)
     if exact:
@@ -108,4 +111,4 @@ def compile_scene(spec: mujoco.MjSpec, mode: str, setup: ExactSetup | None = Non
                 m.pair_margin[pair] = -TYRE_GAP
         m.opt.integrator = EXACT_INTEGRATORS[setup.integrator]
         m.numeric(KNIFE_EDGE_NUMERIC).data[:] = knife_edge_layout(constraints)
-    return CompiledScene(m, constraints, native)
+    return CompiledScene(m, constraints, servo, native)

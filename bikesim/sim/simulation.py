@@ -27,7 +27,7 @@ from bikesim.conventions import (
 from bikesim.model import ModelOptions, build_scene_spec, names
 from bikesim.model.bicycle import FRAME_CONTYPE
 from bikesim.parameters import BENCHMARK, WhippleParameters
-from bikesim.sim.exact import SERVO_NUMERIC, ExactSetup, compile_scene
+from bikesim.sim.exact import ExactSetup, compile_scene
 from bikesim.sim.modes import DEFAULT_MODE, check_mode
 from bikesim.sim.native import ENGAGED, SLIP, STATUS, install_native_callback
 from bikesim.sim.physics import Physics, SimulationDiverged
@@ -90,8 +90,8 @@ class Simulation(Physics):
         setup = ExactSetup(baumgarte_timeconst, exact_integrator, unilateral)
         if spec is None:
             spec = build_scene_spec(params, self.options)
-        self._servo = any(n.name == SERVO_NUMERIC for n in spec.numerics)
         scene = compile_scene(spec, self.mode, setup)
+        self._servo = scene.servo
         self._native = scene.native
         """Whether the native callback acts on this model (exact mode, mechanism servo)."""
         super().__init__(scene.model)
