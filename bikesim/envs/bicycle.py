@@ -6,36 +6,34 @@ observation table from :mod:`bikesim.envs.observations`."""
 from __future__ import annotations
 
 import math
-from functools import cached_property
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from bikesim.envs.build import EnvClass, build_env
 from bikesim.envs.config import BicycleEnvConfig, with_argument_table
 from bikesim.envs.defaults import BICYCLE, PUSH_HORIZON, RESET_NOISE, EnvDefaults
-from bikesim.envs.definition import ActionMap, EnvDefinition
-from bikesim.envs.disturbances import LateralPushes, PushSchedule
+from bikesim.envs.definition import EnvBuild
+from bikesim.envs.disturbances import PushSchedule
 from bikesim.envs.observations import OBSERVATION, Entry, bicycle_observation, observation_index
 from bikesim.envs.options import (
     SceneView,
-    check_episode_options,
-    check_frame_skip,
-    check_render_options,
     initial_state_option,
     render_modes,
     render_size,
-    speed_option,
 )
 from bikesim.envs.speed_loop import SpeedController
-from bikesim.envs.tasks import TASKS, Observation, RewardWeights, fell, make_task
-from bikesim.model import ModelOptions
-from bikesim.parameters import resolve_parameters
-from bikesim.sim.modes import check_mode
+from bikesim.envs.tasks import Observation, fell
+from bikesim.mechanism.servo import PlatformServo
+from bikesim.model import ModelOptions, build_scene_spec
+from bikesim.parameters import WhippleParameters
+from bikesim.sim.exact import CompiledScene, compile_scene
 from bikesim.sim.physics import SimulationDiverged
-from bikesim.sim.sampling import steps_per
 from bikesim.sim.simulation import Simulation
 from bikesim.states import UprightState
 
@@ -161,68 +159,68 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     config_class: type[BicycleEnvConfig] = BicycleEnvConfig
 
     def __init__(self, config: BicycleEnvConfig | None = None, **arguments: Any) -> None:
-        if config is None:
-            config = self.config_class.from_arguments(arguments, type(self).__name__)
-        elif arguments or not isinstance(config, BicycleEnvConfig):
-            raise ValueError("config: give a config dataclass or keyword arguments, not both")
+        config = self._config(config, arguments)
         self.config = config
         """The constructor arguments (:mod:`bikesim.envs.config`): pickling re-makes the env from them."""
-        self._setup(config)
+        self._setup(self.build(config))
 
-    def _setup(self, c: BicycleEnvConfig) -> None:
-        """Build the env from the arguments in ``c`` (checked here, each by its rule)."""
-        mode = check_mode(self.defaults.mode if c.mode is None else c.mode)
-        options = ModelOptions.for_timestep(  # textures only for a render mode: 5.5 MB an env
-            self.defaults.timestep(mode) if c.timestep is None else c.timestep,
-            textures=c.render_mode is not None,
-        )
-        frame_skip = c.frame_skip
-        if frame_skip is None:  # the default control period, in whole steps
-            frame_skip = steps_per(self.defaults.control_period, options.timestep, "frame_skip")
-        if c.task not in TASKS:
-            raise ValueError(f"task: must be one of {', '.join(TASKS)}, got {c.task!r}")
-        self.pushes = LateralPushes.from_any(c.pushes)
-        """The lateral pushes (:mod:`bikesim.envs.disturbances`), or None."""
-        frame_skip = check_frame_skip(frame_skip, options.timestep)
-        check_episode_options(c.target_speed, c.reset_noise_scale, c.fall_lean, c.speed_hold)
-        self.speed_tolerance = (
-            math.inf if c.speed_tolerance is None else speed_option("speed_tolerance", c.speed_tolerance)
-        )
+    @classmethod
+    def _config(cls, config: BicycleEnvConfig | None, arguments: Mapping[str, Any]) -> BicycleEnvConfig:
+        if config is None:
+            return cls.config_class.from_arguments(arguments, cls.__name__)
+        if arguments or not isinstance(config, BicycleEnvConfig):
+            raise ValueError("config: give a config dataclass or keyword arguments, not both")
+        return config
+
+    @classmethod
+    def build(cls, config: BicycleEnvConfig | None = None, **arguments: Any) -> EnvBuild:
+        """This env's arguments (a config or keywords), each checked by its rule, made into
+        its compiled model, definition and task (:class:`~bikesim.envs.definition.EnvBuild`)
+        with no simulation: nothing native is compiled or loaded.  The env wraps the model in
+        a :class:`~bikesim.sim.Simulation`; its batched twin (:mod:`bikesim.mjx.env`) is
+        made from the same build."""
+        env = EnvClass(
+            cls.__name__, cls.defaults, cls.metadata["render_modes"], tuple(cls.observation_spec),
+            cls._scene, cls._action_actuators, cls._zeroed_actuators,
+        )  # fmt: skip
+        return build_env(env, cls._config(config, arguments))
+
+    def _setup(self, b: EnvBuild) -> None:
+        """Make the env from its build: the simulation of its model, the spaces, the episode's state."""
+        spec, c = b.definition, b.config
+        self.definition = spec
+        """This env as data (:class:`~bikesim.envs.definition.EnvDefinition`): what its batched
+        twin is built from."""
+        self.params, self.pushes, self.task = b.params, b.pushes, b.task
+        """The bicycle, the lateral pushes (:mod:`bikesim.envs.disturbances`) or None, the task."""
+        self.speed_tolerance = spec.speed_tolerance
         """Terminate when the speed is more than this from the target [m/s] (inf: never)."""
         self.speed_hold = c.speed_hold
-        check_render_options(c.render_mode, self.metadata["render_modes"], c.camera_name)
-        self.params = resolve_parameters(c.params)
-        self.sim = self._make_simulation(mode, options)
-        m = self.sim.model
-        self.frame_skip = frame_skip
-        self.dt = self.sim.timestep * frame_skip
+        self.sim = self._simulation(b)
+        self.frame_skip, self.dt = spec.frame_skip, self.sim.timestep * spec.frame_skip
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
-        self.weights = RewardWeights.from_any(c.reward_weights)
-        self.task = make_task(c.task, float(c.target_speed), self.weights, c.task_options)
-        self.target_speed = float(c.target_speed)
-        self.initial_speed = (
-            self.target_speed if c.initial_speed is None else speed_option("initial_speed", c.initial_speed)
-        )
-        self.reset_noise_scale = float(c.reset_noise_scale)
-        self.fall_lean = float(c.fall_lean)
-        self._action_index = np.array(self._action_actuators())
-        self._action_is_ctrl = np.array_equal(self._action_index, np.arange(m.nu))
-        low, high = self._action_bounds()
+        self.weights = self.task.weights
+        self.target_speed, self.initial_speed = spec.target_speed, spec.initial_speed
+        self.reset_noise_scale, self.fall_lean = spec.reset_noise_scale, spec.fall_lean
+        actions = spec.actions
+        self._action_index, self._zeroed_index = np.array(actions.actuators), np.array(actions.zeroed, int)
+        self._action_is_ctrl = actions.is_ctrl  # a bool: the step's hot path
         self._action_box = spaces.Box(
-            low=low.astype(np.float32), high=high.astype(np.float32), dtype=np.float32
+            low=np.array(actions.low, np.float32), high=np.array(actions.high, np.float32), dtype=np.float32
         )
         self._action_low, self._action_high = self._action_box.low, self._action_box.high
         #: The action bounds (the effort term's scale), as floats.
         self._action_scale = [float(h) for h in self._action_high]
         self.action_space = self._action_box
-        bounds = np.array([(o.low, o.high) for o in self.observation_spec], dtype=float)
-        self.observation_space = spaces.Box(low=bounds[:, 0], high=bounds[:, 1], dtype=np.float64)
+        self.observation_space = spaces.Box(
+            low=spec.observation_low, high=spec.observation_high, dtype=np.float64
+        )
         self._obs_low, self._obs_high = self.observation_space.low, self.observation_space.high
         self._obs_bounds = (self._obs_low.tolist(), self._obs_high.tolist())  # as floats: a faster test
         self._last_obs = np.zeros(len(self.observation_spec))
         self._pushes = PushSchedule()
         self._speed_loop = SpeedController(float(self._action_high[0]), self.dt) if c.speed_hold else None
-        if c.speed_hold or self.pushes is not None:
+        if spec.between_steps:
             self.supports_batched_rollout = False  # applied between steps
         self.render_mode = c.render_mode
         self._view = SceneView(c.render_mode, *render_size(c.width, c.height), c.camera_name)
@@ -329,25 +327,32 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
 
     # -- hooks for variants (the unmanned bicycle) -----------------------------------------
 
-    def _make_simulation(self, mode: str, options: ModelOptions) -> Simulation:
-        return Simulation(self.params, mode=mode, options=options)
+    @classmethod
+    def _scene(
+        cls, c: BicycleEnvConfig, params: WhippleParameters, mode: str, options: ModelOptions
+    ) -> tuple[CompiledScene, PlatformServo | None]:
+        """The compiled model of the env's arguments, and its mechanism servo (here None)."""
+        return compile_scene(build_scene_spec(params, options), mode), None
+
+    def _simulation(self, b: EnvBuild) -> Simulation:
+        """The simulation of the build's model."""
+        return Simulation(b.params, mode=b.mode, options=b.options, scene=b.scene)
 
     def _prepare_episode(self, rng: np.random.Generator) -> None:
         """Set up the model for a new episode before the initial state is placed (draws from
         ``rng`` after the initial-state noise; the unmanned bicycle places its cargo here)."""
         del rng
 
-    def _action_actuators(self) -> list[int]:
+    @classmethod
+    def _action_actuators(cls, c: BicycleEnvConfig, model: mujoco.MjModel) -> list[int]:
         """The actuator of each action, in order (here every actuator: pedal, steer)."""
-        return list(range(self.sim.model.nu))
+        del c
+        return list(range(model.nu))
 
-    def _action_bounds(self) -> tuple[FloatArray, FloatArray]:
-        """The action box: the actuators' ``ctrlrange``."""
-        m, index = self.sim.model, self._action_actuators()
-        return m.actuator_ctrlrange[index, 0], m.actuator_ctrlrange[index, 1]
-
-    def _zeroed_actuators(self) -> list[int]:
+    @classmethod
+    def _zeroed_actuators(cls, c: BicycleEnvConfig, model: mujoco.MjModel) -> list[int]:
         """The actuators held at zero whatever the action (here none)."""
+        del c, model
         return []
 
     def control_vector(self, action: FloatArray) -> FloatArray:
@@ -357,24 +362,6 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         overwrites theirs at every physics step)."""
         return self.definition.actions.ctrl(action)
 
-    @cached_property
-    def definition(self) -> EnvDefinition:
-        """This env as data (:class:`~bikesim.envs.definition.EnvDefinition`): what its batched
-        twin is built from."""
-        between = [
-            name for name, on in (("pushes", self.pushes is not None), ("speed_hold", self.speed_hold)) if on
-        ]
-        box, nu = self._action_box, int(self.sim.model.nu)
-        low, high = (tuple(float(x) for x in bound) for bound in (box.low, box.high))
-        actions = ActionMap(
-            tuple(int(a) for a in self._action_index), low, high, nu, tuple(self._zeroed_actuators())
-        )
-        return EnvDefinition(
-            type(self).__name__, self.config.arguments(), actions, tuple(self.observation_spec),
-            self.sim.timestep, self.frame_skip, self.target_speed, self.initial_speed,
-            self.reset_noise_scale, self.fall_lean, self.speed_tolerance, tuple(between),
-        )  # fmt: skip
-
     def _actuate(self, action: FloatArray) -> None:
         """Apply a (clipped) action for one control step (``frame_skip`` physics steps), and
         the pushes that fall due within it."""
@@ -383,7 +370,10 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         if self._action_is_ctrl:
             self.sim.data.ctrl[:] = action
         else:
-            self.sim.data.ctrl[:] = self.control_vector(action)
+            ctrl = self.sim.data.ctrl  # ActionMap.ctrl, in place
+            ctrl.fill(0.0)
+            ctrl[self._action_index] = action
+            ctrl[self._zeroed_index] = 0.0
         impulse = self._pushes.due(self.sim.time, self.dt)
         if impulse:
             self.sim.push(impulse / self.dt)

@@ -1,7 +1,8 @@
 """What an environment is, as data: its arguments, its action map and bounds, its
 observation table, its control period and its episode rules — one frozen, self-checking
 :class:`EnvDefinition` that the gymnasium env exposes (``env.definition``) and its batched
-twin (:mod:`bikesim.mjx.env`) is built from, so that neither reads the other's internals."""
+twin (:mod:`bikesim.mjx.env`) is built from, so that neither reads the other's internals —
+and :class:`EnvBuild`, the definition with the compiled model and task that both are made of."""
 
 from __future__ import annotations
 
@@ -14,7 +15,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from bikesim.envs.disturbances import LateralPushes
 from bikesim.envs.observations import Entry
+from bikesim.envs.tasks import Task
+from bikesim.mechanism.servo import PlatformServo
+from bikesim.model import ModelOptions
+from bikesim.parameters import WhippleParameters
+from bikesim.sim.exact import CompiledScene
 
 FloatArray = NDArray[np.float64]
 
@@ -117,3 +124,28 @@ class EnvDefinition:
     @property
     def observation_high(self) -> FloatArray:
         return np.array([entry.high for entry in self.observations])
+
+
+@dataclass(frozen=True)
+class EnvBuild:
+    """What an environment is made of before anything is simulated: its arguments checked,
+    its compiled model and its definition (``BicycleEnv.build``).  The gymnasium env wraps
+    :attr:`scene` in a :class:`~bikesim.sim.Simulation`; its batched twin (:mod:`bikesim.mjx.env`)
+    hands the model to MJX, with nothing native compiled or loaded."""
+
+    config: Any
+    """The arguments as built (a ``BicycleEnvConfig``; ``UnmannedBicycle-v0``'s translated into
+    the ``UnmannedEnvConfig`` it is built as)."""
+    definition: EnvDefinition
+    scene: CompiledScene
+    """The compiled model in its contact mode, and the constraints its exact mode enforces."""
+    params: WhippleParameters
+    mode: str
+    """The contact mode, ``"exact"`` or ``"fast"``."""
+    options: ModelOptions
+    """The model options it was built with."""
+    task: Task
+    """A fresh task with its reward weights (its state is an episode's)."""
+    pushes: LateralPushes | None = None
+    servo: PlatformServo | None = None
+    """The unmanned bicycle's mechanism servo (its mechanism action's), or None."""

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 
 from bikesim.envs.bicycle import BicycleEnv, FloatArray
 from bikesim.envs.config import BicycleEnvConfig, UnmannedEnvConfig, UnmannedEnvV0Config, with_argument_table
 from bikesim.envs.defaults import UNMANNED, EnvDefaults
+from bikesim.envs.definition import EnvBuild
 from bikesim.envs.disturbances import Cargo
 from bikesim.envs.observations import UNMANNED_OBSERVATION
 from bikesim.envs.scenarios import SCENARIO_ENV_ID, scenario
@@ -20,8 +23,9 @@ from bikesim.model.unmanned import MECHANISM_ACTUATORS
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.standstill import load_shift_servo
 from bikesim.reference.unmanned import frozen_parameters
+from bikesim.sim.exact import CompiledScene
 from bikesim.sim.simulation import Simulation
-from bikesim.sim.unmanned import COMMAND_ACTUATOR, MechanismJoints, UnmannedSimulation
+from bikesim.sim.unmanned import COMMAND_ACTUATOR, MechanismJoints, UnmannedSimulation, unmanned_scene
 from bikesim.sim.unmanned import lock_steer as lock_steer_joint
 from bikesim.states import UprightState
 
@@ -143,14 +147,12 @@ class UnmannedBicycleEnv(BicycleEnv):
 
     config_class: type[BicycleEnvConfig] = UnmannedEnvConfig
 
-    def _setup(self, c: BicycleEnvConfig) -> None:
+    @classmethod
+    def build(cls, config: BicycleEnvConfig | None = None, **arguments: Any) -> EnvBuild:
+        c = cls._config(config, arguments)
         assert isinstance(c, UnmannedEnvConfig)
-        self.mechanism = c.mechanism if c.mechanism is not None else PROTOTYPE
-        self.cargo = Cargo.from_any(c.cargo)
-        """The off-centre load (:class:`~bikesim.envs.disturbances.Cargo`), or None."""
-        self.cargo_side = 0.0
-        """The side of this episode's cargo: +1 right, −1 left (0 without cargo)."""
-        if not isinstance(self.mechanism, MechanismParameters):
+        Cargo.from_any(c.cargo)  # checked by its rules
+        if c.mechanism is not None and not isinstance(c.mechanism, MechanismParameters):
             raise ValueError(f"mechanism: must be a MechanismParameters, got {type(c.mechanism).__name__}")
         if c.mechanism_action not in MECHANISM_ACTIONS:
             raise ValueError(
@@ -165,28 +167,39 @@ class UnmannedBicycleEnv(BicycleEnv):
             raise ValueError(
                 "zero_mechanism: not defined for mechanism_action='efforts' (zero efforts drop the load)"
             )
-        self.mechanism_action = c.mechanism_action
-        super()._setup(c)
-        lean_range = c.initial_lean_range
+        b = super().build(c)
+        lean_range, fall_lean = c.initial_lean_range, b.definition.fall_lean
         if lean_range is not None and not (
             isinstance(lean_range, int | float)
             and not isinstance(lean_range, bool)
-            and 0.0 <= lean_range < self.fall_lean
+            and 0.0 <= lean_range < fall_lean
         ):
             raise ValueError(
-                f"initial_lean_range: must be None or a number in [0, fall_lean = {self.fall_lean:g}), "
-                f"got {lean_range!r}"
+                "initial_lean_range: must be None or a number in "
+                f"[0, fall_lean = {fall_lean:g}), got {lean_range!r}"
             )
+        if c.lock_steer:
+            lock_steer_joint(b.scene.model)
+        return b
+
+    def _setup(self, b: EnvBuild) -> None:
+        c = b.config
+        assert isinstance(c, UnmannedEnvConfig)
+        self.mechanism = _mechanism(c)
+        self.cargo = Cargo.from_any(c.cargo)
+        """The off-centre load (:class:`~bikesim.envs.disturbances.Cargo`), or None."""
+        self.cargo_side = 0.0
+        """The side of this episode's cargo: +1 right, −1 left (0 without cargo)."""
+        self.mechanism_action = c.mechanism_action
+        self.servo = b.servo
+        """The mechanism action's servo (None for raw efforts); the native callback runs it."""
+        super()._setup(b)
         self.lock_steer, self.hands_free, self.zero_mechanism = c.lock_steer, c.hands_free, c.zero_mechanism
+        lean_range = c.initial_lean_range
         self.initial_lean_range = None if lean_range is None else float(lean_range)
-        assert isinstance(self.sim, UnmannedSimulation)  # made by _make_simulation
+        assert isinstance(self.sim, UnmannedSimulation)  # made by _simulation
         self.joints: MechanismJoints = self.sim.joints
         self.design_params = frozen_parameters(self.params, self.mechanism)
-        m = self.sim.model
-        self._steer = m.actuator(names.STEER_MOTOR).id
-        self._command = m.actuator(COMMAND_ACTUATOR).id if self.servo is not None else -1
-        if c.lock_steer:
-            lock_steer_joint(self.sim)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -198,13 +211,25 @@ class UnmannedBicycleEnv(BicycleEnv):
         state = UprightState(speed=self.initial_speed, lean=lean)
         return super().reset(options={**(options or {}), "initial_state": state})
 
-    def _make_simulation(self, mode: str, options: ModelOptions) -> Simulation:
-        self.servo = make_servo(self.mechanism_action, self.params, self.mechanism)
-        """The mechanism action's servo (None for raw efforts); the native callback runs it."""
-        c = self.cargo
-        cargo = None if c is None else (c.mass, c.half_size, (c.x, 0.0, -c.height))
+    @classmethod
+    def _scene(
+        cls, c: BicycleEnvConfig, params: WhippleParameters, mode: str, options: ModelOptions
+    ) -> tuple[CompiledScene, PlatformServo | None]:
+        assert isinstance(c, UnmannedEnvConfig)
+        mechanism = _mechanism(c)
+        servo = make_servo(c.mechanism_action, params, mechanism)
+        scene = unmanned_scene(params, mechanism, mode, options, servo=servo, cargo=_cargo_box(c))
+        return scene, servo
+
+    def _simulation(self, b: EnvBuild) -> Simulation:
         return UnmannedSimulation(
-            self.params, self.mechanism, mode=mode, options=options, servo=self.servo, cargo=cargo
+            b.params,
+            self.mechanism,
+            b.mode,
+            b.options,
+            servo=b.servo,
+            cargo=_cargo_box(b.config),
+            scene=b.scene,
         )
 
     def _prepare_episode(self, rng: np.random.Generator) -> None:
@@ -213,14 +238,18 @@ class UnmannedBicycleEnv(BicycleEnv):
             assert isinstance(self.sim, UnmannedSimulation)
             self.sim.place_cargo(self.cargo_side * self.cargo.offset)
 
-    def _action_actuators(self) -> list[int]:
-        m = self.sim.model
-        mechanism = [COMMAND_ACTUATOR] if self.mechanism_action != "efforts" else list(MECHANISM_ACTUATORS)
-        return [m.actuator(a).id for a in (names.PEDAL, names.STEER_MOTOR, *mechanism)]
+    @classmethod
+    def _action_actuators(cls, c: BicycleEnvConfig, model: mujoco.MjModel) -> list[int]:
+        assert isinstance(c, UnmannedEnvConfig)
+        mechanism = [COMMAND_ACTUATOR] if c.mechanism_action != "efforts" else list(MECHANISM_ACTUATORS)
+        return [model.actuator(a).id for a in (names.PEDAL, names.STEER_MOTOR, *mechanism)]
 
-    def _zeroed_actuators(self) -> list[int]:
+    @classmethod
+    def _zeroed_actuators(cls, c: BicycleEnvConfig, model: mujoco.MjModel) -> list[int]:
         """The steer motor with a locked or free steer, the mechanism command when ablated."""
-        return [self._steer] * (self.lock_steer or self.hands_free) + [self._command] * self.zero_mechanism
+        assert isinstance(c, UnmannedEnvConfig)
+        steer = [model.actuator(names.STEER_MOTOR).id] * (c.lock_steer or c.hands_free)
+        return steer + ([model.actuator(COMMAND_ACTUATOR).id] if c.zero_mechanism else [])
 
     def _extra_observation(self) -> list[float]:
         assert isinstance(self.sim, UnmannedSimulation)
@@ -250,22 +279,39 @@ class UnmannedBicycleEnvV0(UnmannedBicycleEnv):
 
     config_class: type[BicycleEnvConfig] = UnmannedEnvV0Config
 
-    def _setup(self, c: BicycleEnvConfig) -> None:
+    @classmethod
+    def build(cls, config: BicycleEnvConfig | None = None, **arguments: Any) -> EnvBuild:
+        c = cls._config(config, arguments)
         assert isinstance(c, UnmannedEnvV0Config)
         if not isinstance(c.zero_tilt, bool):
             raise ValueError(f"zero_tilt: must be True or False, got {c.zero_tilt!r}")
         base = {name: getattr(c, name) for name in BicycleEnvConfig.argument_names()}
-        super()._setup(
-            UnmannedEnvConfig(
-                **base,
-                mechanism=MECHANISM_PRESETS["light-4kg"] if c.mechanism is None else c.mechanism,
-                mechanism_action="rotation",
-                lock_steer=c.lock_steer,
-                zero_mechanism=c.zero_tilt,
-                initial_lean_range=c.initial_lean_range,
-            )
+        v1 = UnmannedEnvConfig(
+            **base,
+            mechanism=MECHANISM_PRESETS["light-4kg"] if c.mechanism is None else c.mechanism,
+            mechanism_action="rotation",
+            lock_steer=c.lock_steer,
+            zero_mechanism=c.zero_tilt,
+            initial_lean_range=c.initial_lean_range,
         )
-        self.zero_tilt = c.zero_tilt
+        b = super().build(v1)
+        return dataclasses.replace(b, definition=dataclasses.replace(b.definition, arguments=c.arguments()))
+
+    def _setup(self, b: EnvBuild) -> None:
+        super()._setup(b)
+        assert isinstance(self.config, UnmannedEnvV0Config)
+        self.zero_tilt = self.config.zero_tilt
+
+
+def _mechanism(c: UnmannedEnvConfig) -> MechanismParameters:
+    """The mechanism of the arguments (default: the design study's prototype)."""
+    return c.mechanism if c.mechanism is not None else PROTOTYPE
+
+
+def _cargo_box(c: UnmannedEnvConfig) -> tuple[float, float, tuple[float, float, float]] | None:
+    """The cargo box (mass, half-edge, centre) of the arguments' cargo, centred, or None."""
+    cargo = Cargo.from_any(c.cargo)
+    return None if cargo is None else (cargo.mass, cargo.half_size, (cargo.x, 0.0, -cargo.height))
 
 
 UnmannedBicycleEnv.__doc__ = with_argument_table(

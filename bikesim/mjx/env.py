@@ -1,10 +1,11 @@
 """``Bicycle-v0`` as a functional, batched environment on MJX (Brax / MuJoCo Playground style).
 
 :class:`BatchedBicycleEnv` has pure ``reset(key) -> State`` and ``step(state, action) ->
-State``, to be ``jax.jit``-ed and ``jax.vmap``-ed over thousands of bicycles.  It takes
-everything but the arrays from the gymnasium environment of the same arguments — the
-validated options, the MuJoCo model in its contact mode and timestep, the frame skip, the
-action box (the actuators' ``ctrlrange``), the task and its reward weights — and evaluates
+State``, to be ``jax.jit``-ed and ``jax.vmap``-ed over thousands of bicycles.  It is made
+from the same build as the gymnasium environment of the same arguments (``BicycleEnv.build``:
+no gymnasium env, no simulation, nothing native compiled) — the validated options, the MuJoCo
+model in its contact mode and timestep, the frame skip, the action box (the actuators'
+``ctrlrange``), the task and its reward weights — and evaluates
 the same task formulas (:mod:`bikesim.envs.tasks`, :func:`bikesim.envs.observations.bicycle_observation`)
 on JAX arrays: one definition, two backends.  ``tests/mjx`` checks that observations,
 rewards and terminations equal the gymnasium env's to 1e-9 in float64.
@@ -25,6 +26,7 @@ import numpy as np
 from mujoco import mjx
 
 from bikesim.envs.bicycle import BicycleEnv
+from bikesim.envs.config import UnmannedEnvConfig
 from bikesim.envs.defaults import RESET_NOISE
 from bikesim.envs.observations import bicycle_observation
 from bikesim.envs.tasks import (
@@ -75,7 +77,7 @@ class BatchedBicycleEnv:
     :meth:`~bikesim.mjx.physics.BatchedPhysics.upright` and :meth:`from_gymnasium`.
     """
 
-    #: The gymnasium environment whose definitions this one evaluates.
+    #: The gymnasium environment whose build (``gym_class.build``) and definitions this one evaluates.
     gym_class: type[BicycleEnv] = BicycleEnv
 
     def __init__(
@@ -88,20 +90,21 @@ class BatchedBicycleEnv:
         for key in ("render_mode", "width", "height", "camera_name"):
             if key in kwargs:
                 raise ValueError(f"{key}: the batched environment does not render")
-        self.gym_env = self.gym_class(**kwargs)
-        env = self.gym_env
-        self.definition = spec = env.definition
+        self.build = build = self.gym_class.build(**kwargs)
+        """What the gymnasium env of these arguments is made of (``BicycleEnv.build``: no
+        simulation, nothing native compiled): the model MJX steps, the task and the definition."""
+        self.definition = spec = build.definition
         """The gymnasium env as data (:class:`~bikesim.envs.definition.EnvDefinition`): all
         this env reads of it besides the task's formulas and the model."""
         if "pushes" in spec.between_steps:
             raise ValueError("pushes: the batched environment does not apply lateral pushes")
         if "speed_hold" in spec.between_steps:
             raise ValueError("speed_hold: the batched environment takes the pedal from the action")
-        self.physics = BatchedPhysics(env.sim.model, dtype, solver_tolerance, solver_iterations)
+        self.physics = BatchedPhysics(build.scene.model, dtype, solver_tolerance, solver_iterations)
         self.dtype = self.physics.dtype
         self.frame_skip = spec.frame_skip
         self.dt = spec.dt
-        self.task = env.task
+        self.task = build.task
         self.target_speed = spec.target_speed
         self.initial_speed = spec.initial_speed
         self.reset_noise_scale = spec.reset_noise_scale
@@ -320,9 +323,9 @@ class BatchedUnmannedBicycleEnv(BatchedBicycleEnv):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
-        env = self.gym_env
-        assert isinstance(env, UnmannedBicycleEnv)
-        if env.cargo is not None:
+        c = self.build.config
+        assert isinstance(c, UnmannedEnvConfig)
+        if c.cargo is not None:
             raise ValueError("cargo: the batched environment does not place the cargo at reset")
         if self.physics.servo is None:
             raise ValueError(
@@ -330,12 +333,13 @@ class BatchedUnmannedBicycleEnv(BatchedBicycleEnv):
             )
 
     def _draw_start(self, key: jax.Array) -> tuple[jax.Array, ...]:
-        env = self.gym_env
-        assert isinstance(env, UnmannedBicycleEnv)
-        if env.initial_lean_range is None:
+        c = self.build.config
+        assert isinstance(c, UnmannedEnvConfig)
+        if c.initial_lean_range is None:
             return super()._draw_start(key)
         zero = jnp.zeros((), self.dtype)
-        lean = jax.random.uniform(key, (), self.dtype, -env.initial_lean_range, env.initial_lean_range)
+        a = float(c.initial_lean_range)
+        lean = jax.random.uniform(key, (), self.dtype, -a, a)
         return jnp.asarray(self.initial_speed, self.dtype), lean, zero, zero, zero
 
     def _extra_observation(self, data: mjx.Data) -> tuple[jax.Array, ...]:

@@ -27,7 +27,7 @@ from bikesim.conventions import (
 from bikesim.model import ModelOptions, build_scene_spec, names
 from bikesim.model.bicycle import FRAME_CONTYPE
 from bikesim.parameters import BENCHMARK, WhippleParameters
-from bikesim.sim.exact import ExactSetup, compile_scene
+from bikesim.sim.exact import CompiledScene, ExactSetup, compile_scene
 from bikesim.sim.modes import DEFAULT_MODE, check_mode
 from bikesim.sim.native import ENGAGED, SLIP, STATUS, install_native_callback
 from bikesim.sim.physics import Physics, SimulationDiverged
@@ -71,6 +71,11 @@ class Simulation(Physics):
         and its joint limits by the same callback as the rolling constraints (MuJoCo's soft
         equalities and limits are then off), and a numeric ``bikesim_servo`` switches the
         callback's mechanism servo on.
+    scene:
+        An already compiled scene (:func:`bikesim.sim.exact.compile_scene`, e.g. what an
+        environment's :meth:`~bikesim.envs.BicycleEnv.build` made): simulated as it is, its
+        mode and exact-mode set-up those it was compiled with (``spec`` and the exact-mode
+        arguments are then not used).
     """
 
     def __init__(
@@ -83,14 +88,16 @@ class Simulation(Physics):
         *,
         spec: mujoco.MjSpec | None = None,
         unilateral: bool = False,
+        scene: CompiledScene | None = None,
     ) -> None:
         self.params = params
         self.mode = check_mode(mode)
         self.options = options or ModelOptions()
-        setup = ExactSetup(baumgarte_timeconst, exact_integrator, unilateral)
-        if spec is None:
-            spec = build_scene_spec(params, self.options)
-        scene = compile_scene(spec, self.mode, setup)
+        if scene is None:
+            setup = ExactSetup(baumgarte_timeconst, exact_integrator, unilateral)
+            if spec is None:
+                spec = build_scene_spec(params, self.options)
+            scene = compile_scene(spec, self.mode, setup)
         self._servo = scene.servo
         self._native = scene.native
         """Whether the native callback acts on this model (exact mode, mechanism servo)."""

@@ -50,7 +50,7 @@ from bikesim.model.unmanned import (
     joint_positions,
 )
 from bikesim.parameters import CRESCENDO, WhippleParameters
-from bikesim.sim.exact import SERVO_NUMERIC
+from bikesim.sim.exact import SERVO_NUMERIC, CompiledScene, ExactSetup, compile_scene
 from bikesim.sim.layout import SERVO
 from bikesim.sim.modes import DEFAULT_MODE
 from bikesim.sim.native import PLATFORM
@@ -60,6 +60,61 @@ FloatArray = NDArray[np.float64]
 
 #: The force-free actuator whose control is the mechanism command (``servo=`` models).
 COMMAND_ACTUATOR = "mechanism_command"
+
+
+def unmanned_scene(
+    params: WhippleParameters,
+    mechanism: MechanismParameters,
+    mode: str,
+    options: ModelOptions,
+    setup: ExactSetup | None = None,
+    *,
+    servo: PlatformServo | None = None,
+    cargo: tuple[float, float, tuple[float, float, float]] | None = None,
+) -> CompiledScene:
+    """The unmanned bicycle's scene compiled for ``mode`` (:func:`~bikesim.sim.exact.compile_scene`),
+    with ``servo``'s command actuator and filled ``bikesim_servo`` numeric and ``cargo``'s box
+    (arguments as :class:`UnmannedSimulation`'s): the model alone, nothing native built or loaded."""
+    spec = build_unmanned_scene_spec(params, mechanism, options)
+    if cargo is not None:
+        mass, half_size, position = cargo
+        add_cargo(spec, params, mass, half_size, np.asarray(position, dtype=float))
+    if servo is not None:
+        spec.add_actuator(
+            name=COMMAND_ACTUATOR,
+            target=PSI_JOINTS[0],
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            gear=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            ctrlrange=[-servo.command_range, servo.command_range],
+            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+        )
+        spec.add_numeric(name=SERVO_NUMERIC, size=SERVO.size)  # filled once compiled
+    scene = compile_scene(spec, mode, setup)
+    if servo is not None:
+        scene.model.numeric(SERVO_NUMERIC).data[:] = servo_numbers(scene.model, mechanism, servo)
+    return scene
+
+
+def servo_numbers(model: mujoco.MjModel, mechanism: MechanismParameters, servo: PlatformServo) -> list[float]:
+    """The ``bikesim_servo`` numeric (:data:`bikesim.sim.layout.SERVO`) of ``servo`` on ``model``."""
+    joints = PSI_JOINTS + DELTA_JOINTS
+    fields: dict[str, list[float]] = {
+        "command_actuator": [float(model.actuator(COMMAND_ACTUATOR).id)],
+        "actuators": [float(model.actuator(a).id) for a in MECHANISM_ACTUATORS],
+        "qposadr": [float(model.joint(j).qposadr[0]) for j in joints],
+        "dofadr": [float(model.joint(j).dofadr[0]) for j in joints],
+        "psi0": [mechanism.nominal_angle],
+        "b": [mechanism.b],
+        "a": [mechanism.a],
+        "L": [mechanism.L],
+        "h0": [mechanism.nominal_height],
+        "limits": [float(x) for x in effort_limits(mechanism)],
+    }
+    numbers = servo.as_numbers()
+    for name in ("stiffness", "damping", "hold", "command_target", "command_force"):
+        fields[name], numbers = numbers[:3], numbers[3:]
+    fields["weight"] = numbers
+    return SERVO.pack(fields)
 
 
 class UnmannedSimulation(Simulation):
@@ -80,6 +135,9 @@ class UnmannedSimulation(Simulation):
     With ``cargo`` = (mass [kg], half-edge [m], centre (x, y, z) [m], Meijaard axes of the
     upright bicycle), a cargo box rides fixed on the rear frame
     (:func:`bikesim.model.unmanned.add_cargo`); :meth:`place_cargo` moves it sideways.
+
+    With ``scene`` (:func:`unmanned_scene` of the same ``params``, ``mechanism``, ``mode``,
+    ``options``, ``servo`` and ``cargo``), that compiled scene is simulated instead of a new one.
     """
 
     def __init__(
@@ -93,53 +151,19 @@ class UnmannedSimulation(Simulation):
         *,
         servo: PlatformServo | None = None,
         cargo: tuple[float, float, tuple[float, float, float]] | None = None,
+        scene: CompiledScene | None = None,
     ) -> None:
         self.mechanism = mechanism if mechanism is not None else MechanismParameters()
         self.servo = servo
         o = options or ModelOptions()
-        spec = build_unmanned_scene_spec(params, self.mechanism, o)
-        if cargo is not None:
-            mass, half_size, position = cargo
-            add_cargo(spec, params, mass, half_size, np.asarray(position, dtype=float))
-        if servo is not None:
-            spec.add_actuator(
-                name=COMMAND_ACTUATOR,
-                target=PSI_JOINTS[0],
-                trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                gear=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                ctrlrange=[-servo.command_range, servo.command_range],
-                ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
-            )
-            spec.add_numeric(name=SERVO_NUMERIC, size=SERVO.size)  # filled once compiled
-        super().__init__(params, mode, o, baumgarte_timeconst, exact_integrator, spec=spec)
+        if scene is None:
+            setup = ExactSetup(baumgarte_timeconst, exact_integrator)
+            scene = unmanned_scene(params, self.mechanism, mode, o, setup, servo=servo, cargo=cargo)
+        super().__init__(params, mode, o, scene=scene)
         self.joints = MechanismJoints(self)
-        self._cargo = self.model.body(CARGO).id if cargo is not None else -1
+        self._cargo = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, CARGO)
         if servo is not None:
             self._command_actuator = self.model.actuator(COMMAND_ACTUATOR).id
-            self.model.numeric(SERVO_NUMERIC).data[:] = self._servo_numbers(servo)
-            self.forward()
-
-    def _servo_numbers(self, servo: PlatformServo) -> list[float]:
-        """The ``bikesim_servo`` numeric (:data:`bikesim.sim.layout.SERVO`)."""
-        m, mech = self.model, self.mechanism
-        joints = PSI_JOINTS + DELTA_JOINTS
-        fields: dict[str, list[float]] = {
-            "command_actuator": [float(self._command_actuator)],
-            "actuators": [float(m.actuator(a).id) for a in MECHANISM_ACTUATORS],
-            "qposadr": [float(m.joint(j).qposadr[0]) for j in joints],
-            "dofadr": [float(m.joint(j).dofadr[0]) for j in joints],
-            "psi0": [mech.nominal_angle],
-            "b": [mech.b],
-            "a": [mech.a],
-            "L": [mech.L],
-            "h0": [mech.nominal_height],
-            "limits": [float(x) for x in effort_limits(mech)],
-        }
-        numbers = servo.as_numbers()
-        for name in ("stiffness", "damping", "hold", "command_target", "command_force"):
-            fields[name], numbers = numbers[:3], numbers[3:]
-        fields["weight"] = numbers
-        return SERVO.pack(fields)
 
     def platform(self) -> FloatArray:
         """The platform pose (u [m], w [m], B [rad]) and its rates (u̇, ẇ, Ḃ) from the joint state
@@ -270,12 +294,15 @@ STEER_LOCK_DAMPING = 200.0
 
 
 def lock_steer(
-    sim: Simulation, stiffness: float = STEER_LOCK_STIFFNESS, damping: float = STEER_LOCK_DAMPING
+    sim: Simulation | mujoco.MjModel,
+    stiffness: float = STEER_LOCK_STIFFNESS,
+    damping: float = STEER_LOCK_DAMPING,
 ) -> None:
     """Lock the steer at δ = 0 with a stiff spring and damper on its joint (MuJoCo joint
     stiffness and damping: passive forces, the damper integrated implicitly), as a
-    mechanical steering lock would; the steer motor is left to the caller (zero torque)."""
-    m = sim.model
+    mechanical steering lock would; the steer motor is left to the caller (zero torque).
+    Given a simulation, its model is changed; given a model, that model."""
+    m = sim if isinstance(sim, mujoco.MjModel) else sim.model
     steer = m.joint(names.STEER)
     m.jnt_stiffness[steer.id] = stiffness
     m.qpos_spring[steer.qposadr[0]] = 0.0

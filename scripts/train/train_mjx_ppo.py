@@ -254,7 +254,7 @@ def train(args: argparse.Namespace) -> tuple[Any, dict[str, Any]]:
         "batched_env": {
             "class": "bikesim.mjx.brax.BraxBicycleEnv",
             "dtype": str(env.env.dtype),
-            "timestep": float(env.env.gym_env.sim.timestep),
+            "timestep": float(env.env.definition.timestep),
             "frame_skip": int(env.env.frame_skip),
             "control_step": float(env.env.dt),
         },

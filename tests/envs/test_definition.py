@@ -42,6 +42,12 @@ def test_the_definition_is_what_the_env_does(env_id: str, kwargs: dict) -> None:
     np.testing.assert_array_equal(spec.observation_low, env.observation_space.low)
     action = env.action_space.sample()
     np.testing.assert_array_equal(spec.actions.ctrl(action), env.control_vector(action))
+    env.reset(seed=0)
+    env.step(action)  # the step writes data.ctrl in place: the action on its actuators, the held ones 0
+    expected = spec.actions.ctrl(np.clip(action, spec.actions.low, spec.actions.high).astype(np.float64))
+    driven = [a for a in spec.actions.actuators if a not in spec.actions.zeroed]
+    np.testing.assert_array_equal(env.sim.data.ctrl[driven], expected[driven])
+    np.testing.assert_array_equal(env.sim.data.ctrl[list(spec.actions.zeroed)], 0.0)
     if kwargs.get("hands_free") or kwargs.get("lock_steer"):
         assert env.sim.model.actuator("steer").id in spec.actions.zeroed
     # The env re-made from the definition's arguments is the same env.
@@ -121,3 +127,40 @@ def test_an_env_is_made_from_its_config_and_pickled_through_it() -> None:
     assert copy.config == config
     with pytest.raises(ValueError, match="^config: give a config dataclass or keyword arguments"):
         UnmannedBicycleEnv(config, task="heading")
+
+
+@pytest.mark.parametrize(
+    ("env_class", "kwargs"),
+    [
+        (BicycleEnv, {"task": "heading"}),
+        (UnmannedBicycleEnv, {"hands_free": True, "cargo": {"mass": 5, "offset": 0.2}}),
+        (UnmannedBicycleEnvV0, {"lock_steer": True, "zero_tilt": True}),
+    ],
+)
+def test_the_build_is_what_the_env_is_made_of(env_class: type[BicycleEnv], kwargs: dict) -> None:
+    """``build`` (no simulation) gives the env's definition and, array for array, its model."""
+    build, env = env_class.build(**kwargs), env_class(**kwargs)
+    assert build.definition == env.definition
+    assert type(build.task) is type(env.task) and build.task.weights == env.task.weights
+    model, built = env.sim.model, build.scene.model
+    for name in (
+        "body_mass",
+        "body_pos",
+        "jnt_stiffness",
+        "dof_damping",
+        "actuator_ctrlrange",
+        "numeric_data",
+    ):
+        np.testing.assert_array_equal(getattr(built, name), getattr(model, name), err_msg=name)
+    assert built.opt.timestep == model.opt.timestep and built.opt.integrator == model.opt.integrator
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [({"task": "fly"}, "^task: "), ({"mechanism_action": "push"}, "^mechanism_action: "),
+     ({"initial_lean_range": 2.0}, "^initial_lean_range: "), ({"colour": 1}, "colour")],
+)  # fmt: skip
+def test_the_build_checks_the_arguments_as_the_env(kwargs: dict, message: str) -> None:
+    for make in (UnmannedBicycleEnv.build, UnmannedBicycleEnv):
+        with pytest.raises(ValueError, match=message):
+            make(**kwargs)

@@ -79,8 +79,9 @@ def test_terminations_agree_step_for_step() -> None:
 def test_reset_is_on_the_rolling_constraints(bicycle: str) -> None:
     """The JAX upright state (Newton for pitch and height, the dependent rates) equals
     ``Simulation.set_upright``'s, and a reset draws within the gymnasium env's noise box."""
-    batched = BICYCLES[bicycle][1](mode="exact", task="balance", target_speed=4.0)
-    sim = batched.gym_env.sim
+    gym_class, batched_class = BICYCLES[bicycle]
+    batched = batched_class(mode="exact", task="balance", target_speed=4.0)
+    sim = gym_class(mode="exact", task="balance", target_speed=4.0).sim
     upright = jax.jit(batched.physics.upright)
     rng = np.random.default_rng(3)
     for _ in range(4):

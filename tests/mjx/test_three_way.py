@@ -204,6 +204,15 @@ def test_c_numpy_and_jax_give_one_constraint_force(case: str) -> None:
         assert np.linalg.norm(forces["C"]) > 1.0
 
 
+def _run_without_a_compiler(code: str, tmp_path: Path) -> None:
+    """Run ``code`` in a process with no C compiler and an empty native cache; it must print
+    ``ok`` and leave the cache unmade."""
+    env = {**os.environ, "CC": str(tmp_path / "no-compiler"), "BIKESIM_CACHE_DIR": str(tmp_path / "cache")}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "ok" and not (tmp_path / "cache").exists()
+
+
 def test_batched_physics_needs_nothing_native(tmp_path: Path) -> None:
     """Built from a saved exact-mode model in a process with no C compiler and an empty cache:
     the layout is read from the model, nothing is compiled or loaded."""
@@ -219,7 +228,30 @@ def test_batched_physics_needs_nothing_native(tmp_path: Path) -> None:
         "assert build.native_library.cache_info().currsize == 0\n"
         "print('ok')\n"
     )
-    env = {**os.environ, "CC": str(tmp_path / "no-compiler"), "BIKESIM_CACHE_DIR": str(tmp_path / "cache")}
-    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert done.stdout.strip() == "ok" and not (tmp_path / "cache").exists()
+    _run_without_a_compiler(code, tmp_path)
+
+
+def test_the_batched_env_is_built_without_a_simulation(tmp_path: Path) -> None:
+    """``BatchedUnmannedBicycleEnv`` is made from the gymnasium env's build alone: with no C
+    compiler, an empty cache and ``Simulation`` made unusable, nothing native is compiled or
+    loaded; its model is the gymnasium env's (the steer lock included)."""
+    code = (
+        "import jax; jax.config.update('jax_enable_x64', True)\n"
+        "import bikesim.sim.simulation as simulation\n"
+        "def refuse(*args, **kwargs): raise AssertionError('a Simulation was made')\n"
+        "simulation.Simulation.__init__ = refuse\n"
+        "import bikesim.sim.native.build as build\n"
+        "from bikesim.mjx.env import BatchedUnmannedBicycleEnv\n"
+        "env = BatchedUnmannedBicycleEnv(mode='exact', lock_steer=True)\n"
+        "assert env.physics.mode == 'exact' and env.physics.servo is not None\n"
+        "assert build.native_library.cache_info().currsize == 0\n"
+        "print('ok')\n"
+    )
+    _run_without_a_compiler(code, tmp_path)
+    from bikesim.envs.unmanned import UnmannedBicycleEnv
+    from bikesim.mjx.env import BatchedUnmannedBicycleEnv
+
+    batched = BatchedUnmannedBicycleEnv(mode="exact", lock_steer=True).build.scene.model
+    gym_model = UnmannedBicycleEnv(mode="exact", lock_steer=True).sim.model
+    for field in ("jnt_stiffness", "dof_damping", "actuator_ctrlrange", "numeric_data", "body_mass"):
+        np.testing.assert_array_equal(getattr(batched, field), getattr(gym_model, field), err_msg=field)
