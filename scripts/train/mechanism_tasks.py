@@ -137,6 +137,7 @@ def summarize(rows: list[dict[str, Any]], name: str) -> dict[str, Any]:
             "mean": float(np.mean(rates)) if rates else None,
             "std": float(np.std(rates)) if rates else None,
             "heading_error": float(np.mean(headings)) if headings else None,
+            "mean_length": float(np.mean([r["mean_length"] for r in mine])) if mine else None,
         }
     trained = len(out["ppo"]["rates"]) == len(SEEDS) and len(out["ablation"]["rates"]) == len(SEEDS)
     out["floor_met"] = bool(
@@ -158,8 +159,25 @@ def _verdict(summary: dict[str, Any]) -> str:
         return "not met"
     if summary["ppo_short"]:
         seeds = len(summary["ppo"]["rates"])
+        if seeds == len(SEEDS):  # the ablations compare against a PPO that succeeds: not trained
+            return f"not met (PPO below {FLOOR_POLICY:.0%} in all {seeds} seeds; ablations not trained)"
         return f"not met (PPO below {FLOOR_POLICY:.0%}; {seeds} of {len(SEEDS)} seeds trained)"
     return "not evaluated (runs missing)"
+
+
+def _shortfall(summary: dict[str, Any], steps: int) -> str:
+    """What the evaluation says of a PPO that falls short: how long its episodes last beside
+    the zero action's and the LQR's (every number from the rows)."""
+    ppo, zero, lqr = (summary[k]["mean_length"] for k in ("ppo", "zero", "lqr"))
+    verdict = (
+        "it delays the fall without learning to balance"
+        if ppo > zero
+        else "no longer than with no action: it has not learned to balance at all"
+    )
+    return (
+        f"PPO falls short: its episodes last {ppo:.0f} of {steps} steps on average, against "
+        f"{zero:.0f} with no action and {lqr:.0f} under the LQR — {verdict}."
+    )
 
 
 def report(out: dict[str, Any]) -> str:
@@ -185,17 +203,20 @@ def report(out: dict[str, Any]) -> str:
         heading = s.env_kwargs.get("task") == "heading"
         column = " median settled heading error [rad] |" if heading else ""
         lines += [
-            f"| policy | success per seed | mean ± spread |{column}",
-            "|---|---|---|" + "---|" * heading,
+            f"| policy | success per seed | mean ± spread | mean episode [steps] |{column}",
+            "|---|---|---|---:|" + "---|" * heading,
         ]
         for kind, entry in summary.items():
             if not isinstance(entry, dict):
                 continue
             rates = " / ".join(f"{100 * r:.0f} %" for r in entry["rates"]) or "—"
             mean = "—" if entry["mean"] is None else f"{100 * entry['mean']:.1f} ± {100 * entry['std']:.1f} %"
+            length = "—" if entry.get("mean_length") is None else f"{entry['mean_length']:.0f}"
             error = entry.get("heading_error")
             cell = (" — |" if error is None else f" {error:.3f} |") if heading else ""
-            lines.append(f"| {kind} | {rates} | {mean} |{cell}")
+            lines.append(f"| {kind} | {rates} | {mean} | {length} |{cell}")
+        if summary["ppo_short"]:
+            lines += ["", _shortfall(summary, s.episode_steps)]
         trained = [
             r
             for r in rows
@@ -257,6 +278,7 @@ def main(argv: list[str] | None = None) -> int:
 
     if args.report_only:
         out = json.loads(RESULTS.read_text())
+        out["summary"] = {name: summarize(out["rows"], name) for name in SCENARIOS}
     else:
         names = [scenario(n).name for n in args.scenario] if args.scenario else list(SCENARIOS)
         kept, seconds = [], 0.0
