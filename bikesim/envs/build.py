@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from gymnasium import spaces
 
 from bikesim.envs.config import BicycleEnvConfig
 from bikesim.envs.defaults import EnvDefaults
@@ -81,12 +80,9 @@ def build_env(env: EnvClass, c: BicycleEnvConfig) -> EnvBuild:
         target_speed if c.initial_speed is None else speed_option("initial_speed", c.initial_speed)
     )
     index = env.action_actuators(c, m)
-    box = spaces.Box(  # as float32, the bounds the action space has
-        low=m.actuator_ctrlrange[index, 0].astype(np.float32),
-        high=m.actuator_ctrlrange[index, 1].astype(np.float32),
-        dtype=np.float32,
+    low, high = (  # rounded to float32: the bounds of the (float32) action space
+        tuple(float(x) for x in m.actuator_ctrlrange[index, side].astype(np.float32)) for side in (0, 1)
     )
-    low, high = (tuple(float(x) for x in bound) for bound in (box.low, box.high))
     actions = ActionMap(tuple(index), low, high, int(m.nu), tuple(env.zeroed_actuators(c, m)))
     between = tuple(name for name, on in (("pushes", pushes is not None), ("speed_hold", c.speed_hold)) if on)
     definition = EnvDefinition(

@@ -61,6 +61,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -134,6 +135,8 @@ class Torques:
 
 
 #: Body order in the stacked arrays: rear frame, rear wheel, front frame, front wheel.
+#: Not looked up yet (the compiled kernel of :meth:`WhippleModel.state_derivative`).
+_UNSET = object()
 BODIES = ("B", "R", "H", "F")
 _B, _R, _H, _F = range(4)
 
@@ -200,6 +203,7 @@ class WhippleModel:
             "F": np.diag([p.IFxx, p.IFyy, p.IFxx]),
         }
         self._inertia_stack = np.stack([self.inertia[b] for b in BODIES])
+        self._kernel: object = _UNSET  # the compiled state derivative, made on first use
 
     # -- configuration ---------------------------------------------------------------
 
@@ -450,7 +454,30 @@ class WhippleModel:
     def state_derivative(
         self, q: FloatArray, u: FloatArray, torques: Torques | None = None
     ) -> tuple[FloatArray, FloatArray]:
-        """(q̇, q̈) at the configuration q (holonomic constraints satisfied) and speeds u."""
+        """(q̇, q̈) at the configuration q (holonomic constraints satisfied) and speeds u: the
+        formulas of :meth:`state_derivative_numpy`, compiled (:mod:`bikesim.reference.compiled`;
+        those formulas themselves without a C compiler)."""
+        kernel = self._kernel
+        if kernel is _UNSET:
+            from bikesim.reference.compiled import compiled_whipple
+
+            kernel = self._kernel = compiled_whipple(self.compiled_constants())
+        if kernel is not None:
+            return kernel(q, u, torques)  # type: ignore[operator]
+        return self.state_derivative_numpy(q, u, torques)
+
+    def compiled_constants(self) -> Any:
+        """This model's constants for the compiled code (``bikesim.reference.compiled.WhippleConstants``)."""
+        from bikesim.reference.compiled import WhippleConstants
+
+        vectors = {"axis": self.axis, "b_B": self.b_B, "s": self.s, "h_H": self.h_H, "d_F": self.d_F}
+        return WhippleConstants.of(self.p, vectors, self._mass_stack, self._inertia_stack)
+
+    def state_derivative_numpy(
+        self, q: FloatArray, u: FloatArray, torques: Torques | None = None
+    ) -> tuple[FloatArray, FloatArray]:
+        """(q̇, q̈) at the configuration q (holonomic constraints satisfied) and speeds u, from
+        the formulas of this module (the definition that the compiled path follows)."""
         pose = self.pose(q)
         B = self.constraint_jacobian(pose)
         Tt = self.speed_map(B)

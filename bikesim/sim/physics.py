@@ -109,7 +109,8 @@ class Physics:
     def _check(self) -> None:
         self._stale = True
         q, v = self._qpos, self._qvel
-        if self._warnings.any() or not math.isfinite(q @ q + v @ v):  # the common case is fast
+        # any() of a 7-list: ~0.2 µs against ndarray.any()'s ~2 µs, on every step
+        if any(self._warnings.tolist()) or not math.isfinite(q @ q + v @ v):
             _raise_if_diverged(self.data)
 
     def forward(self) -> None:

@@ -8,7 +8,7 @@ Where simulation and reference meet for the mechanism:
   the constrained Lagrange equations (:class:`~bikesim.reference.mechanism_dynamics.FixedBaseMechanism`);
 * **the whole bicycle** — lean and steer of the unmanned bicycle with the platform held or
   driven along a prescribed motion, MuJoCo vs the 18-coordinate reference
-  (:class:`~bikesim.reference.unmanned_dynamics.UnmannedReferenceSimulator`);
+  (:class:`~bikesim.reference.unmanned_simulate.UnmannedReferenceSimulator`);
 * **the mechanism's wrench on the frame** — the force and moment the mechanism exerts on the
   rear frame for the efforts of the native load-position servo, MuJoCo (Newton–Euler over its
   bodies from MuJoCo's accelerations) vs the reference
@@ -40,7 +40,8 @@ from bikesim.parameters import WhippleParameters
 from bikesim.reference.mechanism_dynamics import FixedBaseMechanism
 from bikesim.reference.nonlinear import Torques
 from bikesim.reference.unmanned import static_balance_lean
-from bikesim.reference.unmanned_dynamics import MECHANISM, UnmannedReferenceSimulator, UnmannedTrajectory
+from bikesim.reference.unmanned_dynamics import MECHANISM
+from bikesim.reference.unmanned_simulate import UnmannedReferenceSimulator, UnmannedTrajectory
 from bikesim.sim.physics import SimulationDiverged
 from bikesim.sim.simulation import Simulation
 from bikesim.sim.unmanned import MechanismJoints, PlatformPoseController, UnmannedSimulation

@@ -23,7 +23,7 @@ from bikesim.model import names
 from bikesim.parameters import WhippleParameters
 from bikesim.reference.nonlinear import Torques
 from bikesim.reference.standstill import load_shift_servo
-from bikesim.reference.unmanned_dynamics import UnmannedReferenceSimulator
+from bikesim.reference.unmanned_simulate import UnmannedReferenceSimulator
 from bikesim.sim.unmanned import UnmannedSimulation
 from bikesim.states import UprightState
 

@@ -45,7 +45,7 @@ from bikesim.mechanism import MechanismParameters, Pose
 from bikesim.model import ModelOptions
 from bikesim.parameters import BENCHMARK, CRESCENDO
 from bikesim.reference.simulate import ReferenceSimulator
-from bikesim.reference.unmanned_dynamics import UnmannedReferenceSimulator
+from bikesim.reference.unmanned_simulate import UnmannedReferenceSimulator
 from bikesim.rollout import run_rollouts
 from bikesim.states import UprightState
 from bikesim.validation.regression import TRAJECTORY_CASES, compare_trajectory
@@ -243,7 +243,8 @@ def _spread(name: str, values: list[float]) -> dict[str, float]:
 
 def reference_evaluations() -> dict[str, Any]:
     """The reference's state derivative, of the Whipple model (11 coordinates) and of the unmanned
-    bicycle (18), at an upright state at 5 m/s leaning 0.1 rad: callables to time."""
+    bicycle (18), at an upright state at 5 m/s leaning 0.1 rad, compiled and as numpy formulas:
+    callables to time."""
     whipple = ReferenceSimulator(BENCHMARK)
     x = whipple.initial(UprightState(speed=5.0, lean=0.1))
     q = whipple.configuration(x)
@@ -253,6 +254,11 @@ def reference_evaluations() -> dict[str, Any]:
     return {
         "WhippleModel.state_derivative": lambda: whipple.model.state_derivative(q, x[7:]),
         "UnmannedBicycleModel.state_derivative": lambda: unmanned.model.state_derivative(qu, xu[10:]),
+        # The numpy formulas the compiled path follows (what runs without a C compiler).
+        "WhippleModel.state_derivative_numpy": lambda: whipple.model.state_derivative_numpy(q, x[7:]),
+        "UnmannedBicycleModel.state_derivative_numpy": lambda: unmanned.model.state_derivative_numpy(
+            qu, xu[10:]
+        ),
     }
 
 

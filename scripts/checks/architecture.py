@@ -52,9 +52,10 @@ LAYERS = (
             "bikesim.conventions",
             "bikesim.states",
             "bikesim._lazy",
+            "bikesim.native",
         ),
         (),
-        "the 26 symbols, frames and signs, initial states, measured sets, Chen's vehicle",
+        "the 26 symbols, frames and signs, initial states, measured sets, Chen's vehicle, the native build",
     ),
     Layer(
         "mechanism", ("bikesim.mechanism",), ("parameters",), "the tilt mechanism's parameters, kinematics"

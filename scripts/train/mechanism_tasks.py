@@ -148,6 +148,7 @@ def summarize(rows: list[dict[str, Any]], name: str) -> dict[str, Any]:
         and max(out["lqr, steer only"]["rates"]) <= FLOOR_BASELINE
     )
     out["complete"] = trained
+    out["lean_channel"] = lean_channel(name)
     out["ppo_short"] = bool(out["ppo"]["rates"]) and max(out["ppo"]["rates"]) < FLOOR_POLICY
     return out
 
@@ -165,6 +166,55 @@ def _verdict(summary: dict[str, Any]) -> str:
     return "not evaluated (runs missing)"
 
 
+def lean_channel(name: str) -> dict[str, list[Any]]:
+    """The scenario's linear model (the reference's, with the env's servo, at its speed): its
+    unstable eigenvalues [1/s] and the right-half-plane zeros [1/s] of the lean's response to
+    the mechanism command (steer torque zero) — where a zero sits beside an unstable mode, the
+    load barely moves that mode through the lean, and balancing needs precise feedback on the
+    whole state (the sensitivity of a loop closed on the lean alone peaks at no less than
+    |z + p| / |z − p|)."""
+    import scipy.linalg
+
+    from bikesim.envs import make_scenario
+    from bikesim.reference.unmanned_linear import linearize_unmanned
+
+    env: Any = make_scenario(name).unwrapped
+    model = linearize_unmanned(env.params, env.mechanism, env.target_speed, env.servo)
+    A, b = model.A, model.B[:, [1]]
+    n = len(A)
+    c = np.eye(1, n)  # the lean, the state's first entry
+    pencil = np.block([[A, b], [c, np.zeros((1, 1))]])
+    zeros = scipy.linalg.eigvals(pencil, np.diag([1.0] * n + [0.0]))
+    zeros = zeros[np.isfinite(zeros)]
+    unstable = [x for x in model.eigenvalues() if x.real > 1e-9 and x.imag >= 0.0]  # one of a pair
+    return {
+        "unstable": sorted([float(x.real), float(x.imag)] for x in unstable),
+        "rhp_zeros": sorted(float(z.real) for z in zeros if z.real > 1e-9 and abs(z.imag) < 1e-9),
+    }
+
+
+def _hard_because(channel: dict[str, list[Any]]) -> str:
+    """One sentence on the lean channel (:func:`lean_channel`), its numbers computed."""
+    poles, zeros = channel["unstable"], channel["rhp_zeros"]
+    if not poles:
+        return ""
+    modes = ", ".join(f"{re:.2f} ± {im:.2f}i" if im > 1e-6 else f"{re:.2f}" for re, im in poles)
+    if not zeros:
+        return f" The linear model has unstable modes at {modes} s⁻¹."
+    pairs = []
+    for re, im in poles:
+        pole = complex(re, im)
+        pairs.append((pole, min(zeros, key=lambda z: abs(z - pole))))
+    bound = max(abs(z + p) / abs(z - p) for p, z in pairs)
+    near = ", ".join(f"{z:.2f}" for _, z in pairs)
+    return (
+        f" The linear model (reference, the env's servo) has unstable modes at {modes} s⁻¹, and the "
+        f"lean's response to the load command zeros at {near} s⁻¹ beside them: the load barely "
+        f"moves those modes through the lean (a loop closed on the lean alone has a sensitivity "
+        f"peak ≥ {bound:.0f}); the LQR balances on the whole state, steer and load together."
+    )
+
+
 def _shortfall(summary: dict[str, Any], steps: int) -> str:
     """What the evaluation says of a PPO that falls short: how long its episodes last beside
     the zero action's and the LQR's (every number from the rows)."""
@@ -177,6 +227,7 @@ def _shortfall(summary: dict[str, Any], steps: int) -> str:
     return (
         f"PPO falls short: its episodes last {ppo:.0f} of {steps} steps on average, against "
         f"{zero:.0f} with no action and {lqr:.0f} under the LQR — {verdict}."
+        + _hard_because(summary["lean_channel"])
     )
 
 
@@ -207,7 +258,7 @@ def report(out: dict[str, Any]) -> str:
             "|---|---|---|---:|" + "---|" * heading,
         ]
         for kind, entry in summary.items():
-            if not isinstance(entry, dict):
+            if not isinstance(entry, dict) or "rates" not in entry:
                 continue
             rates = " / ".join(f"{100 * r:.0f} %" for r in entry["rates"]) or "—"
             mean = "—" if entry["mean"] is None else f"{100 * entry['mean']:.1f} ± {100 * entry['std']:.1f} %"

@@ -20,8 +20,8 @@ from bikesim.reference.unmanned_dynamics import (
     PSI,
     THETA_R,
     UnmannedBicycleModel,
-    UnmannedReferenceSimulator,
 )
+from bikesim.reference.unmanned_simulate import UnmannedReferenceSimulator
 from bikesim.states import UprightState
 
 MECH = MechanismParameters()

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from bikesim import native
 from bikesim.sim import layout
 from bikesim.sim.native import build
 
@@ -80,7 +81,7 @@ def test_a_library_of_other_layouts_is_rebuilt(tmp_path: Path, monkeypatch: pyte
     cc = shutil.which("cc") or shutil.which("gcc")
     assert cc is not None
     subprocess.run([cc, "-shared", "-fPIC", str(source), "-o", str(path)], check=True)
-    build.digest_path(path).write_text(build._sha256(path) + "\n")  # as if built so
+    native.digest_path(path).write_text(native.sha256(path) + "\n")  # as if built so
     library = build.native_library.__wrapped__()
     assert library.bikesim_layout_hash() == layout.layout_hash()
 

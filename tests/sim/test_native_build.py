@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from bikesim import native
 from bikesim.sim.native import NativeBuildError, build
 
 needs_cc = pytest.mark.skipif(
@@ -72,7 +73,7 @@ def test_a_cached_library_that_is_not_the_one_built_is_never_loaded(
     monkeypatch.delenv("CC", raising=False)
     path = build.library_path()
     good = path.read_bytes()
-    assert build.digest_path(path).read_text().strip() == hashlib.sha256(good).hexdigest()
+    assert native.digest_path(path).read_text().strip() == hashlib.sha256(good).hexdigest()
     if damage == "truncated":
         path.write_bytes(good[: len(good) // 2])
     elif damage == "zeroed":

@@ -18,12 +18,6 @@ the step-start time of the held servo efforts, and whether each wheel is engaged
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import os
-import shutil
-import subprocess
-import sysconfig
-import tempfile
 from collections.abc import Sequence
 from functools import cache
 from pathlib import Path
@@ -31,6 +25,13 @@ from typing import Any, NamedTuple
 
 import mujoco
 
+from bikesim.native import (
+    NativeBuildError,
+    compile_library,
+    library_target,
+    load_fresh,
+    verified,
+)
 from bikesim.sim.layout import HEADER_NAME, STATUS_MESSAGES, c_header, layout_hash
 from bikesim.sim.layout import USERDATA as USERDATA_LAYOUT
 from bikesim.sim.rolling import ENGAGE_HEIGHT, FLAT, KnifeEdgeConstraints
@@ -127,15 +128,6 @@ def read_knife_edge_layout(numbers: Sequence[float]) -> KnifeEdgeFields:
     return KnifeEdgeFields(x[1], wheels, tuple(connects), tuple(limits), flat, engage, unilateral != 0.0)
 
 
-class NativeBuildError(RuntimeError):
-    """The native callback could not be compiled or loaded."""
-
-
-def _cache_dir() -> Path:
-    root = os.environ.get("BIKESIM_CACHE_DIR") or Path.home() / ".cache" / "bikesim"
-    return Path(root)
-
-
 def _mujoco_library() -> Path:
     folder = Path(mujoco.__file__).resolve().parent
     libs = sorted(folder.glob("libmujoco.so*")) + sorted(folder.glob("libmujoco*.dylib"))
@@ -147,80 +139,29 @@ def _mujoco_library() -> Path:
 def _target() -> Path:
     lib = _mujoco_library()
     sources = b"".join(source.read_bytes() for source in SOURCES) + c_header().encode()
-    key = hashlib.sha256(sources + mujoco.__version__.encode() + str(lib).encode()).hexdigest()[:16]
-    return _cache_dir() / f"callback-{key}{sysconfig.get_config_var('SHLIB_SUFFIX') or '.so'}"
-
-
-def digest_path(target: Path) -> Path:
-    """The file beside a cached library holding the SHA-256 of its bytes as built."""
-    return target.with_name(target.name + ".sha256")
-
-
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def _verified(target: Path) -> bool:
-    """Whether ``target`` is exactly the library this process's build wrote (its digest file
-    matches): a truncated, zeroed or replaced file is never loaded — loading one can end the
-    process with SIGBUS or SIGSEGV, or load another library's code."""
-    try:
-        return digest_path(target).read_text().strip() == _sha256(target)
-    except (OSError, UnicodeDecodeError):
-        return False
+    return library_target("callback", sources + mujoco.__version__.encode() + str(lib).encode())
 
 
 def _compile(target: Path) -> None:
-    """Compile ``callback.c`` into ``target`` (atomically); failures name their stage."""
+    """Compile the sources into ``target`` against the installed MuJoCo
+    (:func:`bikesim.native.compile_library`)."""
     lib = _mujoco_library()
-    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if compiler is None:
-        raise NativeBuildError(
-            "compile: the exact contact mode and the unmanned bicycle's mechanism servo need a C compiler "
-            "(cc, gcc or $CC) to build their native callback; none was found"
-        )
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        tmp_dir = tempfile.TemporaryDirectory(dir=target.parent)
-    except OSError as exc:
-        raise NativeBuildError(
-            f"cache: cannot write the native callback's cache folder {str(target.parent)!r} "
-            f"({exc.strerror or exc}); set BIKESIM_CACHE_DIR to a writable folder"
-        ) from None
-    with tmp_dir as tmp:
-        out = Path(tmp) / target.name
-        (Path(tmp) / HEADER_NAME).write_text(c_header(), encoding="utf-8")
-        include = str(lib.parent / "include")
-        cmd = [compiler, "-O2", "-shared", "-fPIC", "-I", include, "-I", tmp, *map(str, SOURCES), "-o",
-               str(out), str(lib), f"-Wl,-rpath,{lib.parent}", "-lm"]  # fmt: skip
-        try:
-            result = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        except OSError as exc:
-            raise NativeBuildError(
-                f"compile: cannot run the C compiler {compiler!r}: {exc.strerror or exc}"
-            ) from None
-        if result.returncode != 0 or not out.exists():
-            said = (
-                " | ".join(line for line in result.stderr.strip().splitlines() if line.strip())
-                or "no message"
-            )
-            command = " ".join(cmd)
-            raise NativeBuildError(
-                f"compile: `{command}` exited with status {result.returncode}; it said: {said}"
-            )
-        digest = Path(tmp) / digest_path(target).name
-        digest.write_text(_sha256(out) + "\n")
-        # Atomic: concurrent builders never see a partial file; one that reads the library of one
-        # build beside the digest of another only rebuilds.
-        os.replace(out, target)
-        os.replace(digest, digest_path(target))
+    compile_library(
+        target,
+        SOURCES,
+        what="the native callback",
+        needs="the exact contact mode and the unmanned bicycle's mechanism servo need",
+        headers={HEADER_NAME: c_header()},
+        include=[str(lib.parent / "include")],
+        link=[str(lib), f"-Wl,-rpath,{lib.parent}"],
+    )
 
 
 def library_path() -> Path:
     """Path of the compiled callback library, building it if it is not cached or if the cached
     file is not the one built (its SHA-256 against the digest written with it)."""
     target = _target()
-    if not _verified(target):
+    if not verified(target):
         _compile(target)
     return target
 
@@ -263,18 +204,7 @@ def native_library() -> ctypes.CDLL:
             f"({exc.strerror or exc}); set BIKESIM_CACHE_DIR to a writable folder"
         ) from None
     _compile(path)
-    # Loaded from a copy under a name of its own: the dynamic loader hands back a library it
-    # already loaded from the same path (the rejected one), however the file has changed.
-    fresh = path.with_name(f"{path.stem}-{os.getpid()}{path.suffix}")
-    try:
-        shutil.copyfile(path, fresh)
-        library = ctypes.CDLL(str(fresh))
-    except OSError as exc:
-        raise NativeBuildError(
-            f"load: the freshly built native callback {str(path)!r} does not load: {exc}"
-        ) from None
-    finally:
-        fresh.unlink(missing_ok=True)
+    library = load_fresh(path, "native callback")
     if not _layout_matches(library):
         raise NativeBuildError(
             f"load: the freshly built native callback {str(path)!r} does not report the layouts of "
