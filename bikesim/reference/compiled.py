@@ -139,10 +139,18 @@ def library() -> ctypes.CDLL | None:
         return None
     if not _size_matches(lib):
         return None
-    for name, count in (("bikesim_whipple_state_derivative", 6), ("bikesim_unmanned_state_derivative", 8)):
+    functions = (
+        ("bikesim_whipple_state_derivative", 6),
+        ("bikesim_unmanned_state_derivative", 8),
+        ("bikesim_whipple_sample", 5),
+    )
+    for name, count in functions:
         function = getattr(lib, name)
         function.argtypes = [ctypes.c_void_p] * count
         function.restype = ctypes.c_int
+    complete = lib.bikesim_whipple_complete
+    complete.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p]
+    complete.restype = ctypes.c_int
     return lib
 
 
@@ -207,3 +215,41 @@ def compiled_unmanned(bicycle: WhippleConstants, mechanism: MechanismConstants) 
     lib = library()
     function = None if lib is None else lib.bikesim_unmanned_state_derivative
     return None if function is None else CompiledDerivative(function, (bicycle, mechanism), 18, 6, 4)
+
+
+class CompiledWhippleStates:
+    """Two more of the Whipple model's state functions in C, for one model's constants
+    (:func:`compiled_states` makes one): :meth:`complete` (``WhippleModel.complete``) and
+    :meth:`sample` (``WhippleModel.sample_state``)."""
+
+    def __init__(self, constants: WhippleConstants, lib: ctypes.CDLL) -> None:
+        self._constants = constants
+        self._complete, self._sample = lib.bikesim_whipple_complete, lib.bikesim_whipple_sample
+        self._q, self._u, self._qd, self._out = np.zeros(11), np.zeros(3), np.zeros(11), np.zeros(4)
+        self._qin = np.zeros(11)
+        q, u, qd, out, qin = (
+            a.__array_interface__["data"][0] for a in (self._q, self._u, self._qd, self._out, self._qin)
+        )
+        c = ctypes.addressof(constants)
+        self._sample_arguments, self._complete_arguments = (c, q, u, qd, out), (c, qin, q)
+
+    def complete(self, q: FloatArray, theta: float) -> FloatArray | None:
+        """The completed coordinates from ``q`` and the pitch guess ``theta``, or None when no
+        pitch puts both wheels on the ground."""
+        self._qin[:] = q
+        c, qin, out = self._complete_arguments
+        return None if self._complete(c, qin, theta, out) != 0 else self._q.copy()
+
+    def sample(self, q: FloatArray, u: FloatArray) -> tuple[FloatArray, float, float, float, float]:
+        """(q̇, kinetic [J], potential [J], largest holonomic residual [m], largest |B q̇| [m/s])."""
+        self._q[:], self._u[:] = q, u
+        if self._sample(*self._sample_arguments) != 0:
+            raise np.linalg.LinAlgError("Singular matrix (the constraint matrix at this state)")
+        kinetic, potential, holonomic, nonholonomic = self._out.tolist()
+        return self._qd.copy(), kinetic, potential, holonomic, nonholonomic
+
+
+def compiled_states(constants: WhippleConstants) -> CompiledWhippleStates | None:
+    """The compiled :class:`CompiledWhippleStates` for these constants, or None without the library."""
+    lib = library()
+    return None if lib is None else CompiledWhippleStates(constants, lib)

@@ -204,6 +204,7 @@ class WhippleModel:
         }
         self._inertia_stack = np.stack([self.inertia[b] for b in BODIES])
         self._kernel: object = _UNSET  # the compiled state derivative, made on first use
+        self._compiled_states: object = _UNSET  # and its complete / sample_state
 
     # -- configuration ---------------------------------------------------------------
 
@@ -236,8 +237,21 @@ class WhippleModel:
         Rear wheel: its axle depends on ψ and φ only, so the lowest rim point gives
         Z = −r_R cos φ and α_R in closed form.  Front wheel: Newton on the pitch θ
         (analytic derivative) for zero height of its lowest rim point.  α_F, α_R are
-        the angles of those lowest points (tangency, eqs. 13, 22).
+        the angles of those lowest points (tangency, eqs. 13, 22).  Compiled
+        (:mod:`bikesim.reference.compiled`) where a C compiler is; :meth:`complete_numpy`.
         """
+        q = np.array(q, dtype=float)
+        theta = float(q[THETA] if theta_guess is None else theta_guess)
+        states = self._states()
+        if states is None:
+            return self.complete_numpy(q, theta)
+        done = states.complete(q, theta)
+        if done is None:
+            raise ValueError("no pitch angle puts both wheels on the ground (front contact lost)")
+        return done
+
+    def complete_numpy(self, q: FloatArray, theta_guess: float | None = None) -> FloatArray:
+        """:meth:`complete` from this module's formulas."""
         p = self.p
         q = np.array(q, dtype=float)
         theta = float(q[THETA] if theta_guess is None else theta_guess)
@@ -465,6 +479,27 @@ class WhippleModel:
         if kernel is not None:
             return kernel(q, u, torques)  # type: ignore[operator]
         return self.state_derivative_numpy(q, u, torques)
+
+    def sample_state(self, q: FloatArray, u: FloatArray) -> tuple[FloatArray, float, float, float, float]:
+        """What a sampled trajectory records of the state (q, u): q̇, the kinetic and potential
+        energy [J] (:meth:`energy`), the largest holonomic residual [m] and |B q̇| [m/s];
+        compiled (:mod:`bikesim.reference.compiled`), or from the formulas without a compiler."""
+        states = self._states()
+        if states is not None:
+            return states.sample(q, u)
+        B = self.constraint_jacobian(self.pose(q))
+        qd = self.speed_map(B) @ np.asarray(u, dtype=float)
+        kinetic, potential = self.energy(q, qd)
+        holonomic = float(np.max(np.abs(self.holonomic_residuals(q))))
+        return qd, kinetic, potential, holonomic, float(np.max(np.abs(B @ qd)))
+
+    def _states(self) -> Any:
+        """The compiled ``complete`` and ``sample_state`` (``CompiledWhippleStates``), or None."""
+        if self._compiled_states is _UNSET:
+            from bikesim.reference.compiled import compiled_states
+
+            self._compiled_states = compiled_states(self.compiled_constants())
+        return self._compiled_states
 
     def compiled_constants(self) -> Any:
         """This model's constants for the compiled code (``bikesim.reference.compiled.WhippleConstants``)."""

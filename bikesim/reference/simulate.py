@@ -173,13 +173,8 @@ class ReferenceSimulator:
         kin, pot, hol, non = (np.zeros(len(ts)) for _ in range(4))
         for i, x in enumerate(xs):
             q = self.configuration(x)
-            pose = m.pose(q)
-            B = m.constraint_jacobian(pose)
-            qd = m.speed_map(B) @ x[7:]
-            qs[i], qds[i] = q, qd
-            kin[i], pot[i] = m.energy(q, qd)
-            hol[i] = float(np.max(np.abs(m.holonomic_residuals(q))))
-            non[i] = float(np.max(np.abs(B @ qd)))
+            qs[i] = q
+            qds[i], kin[i], pot[i], hol[i], non[i] = m.sample_state(q, x[7:])
         return Trajectory(
             ts, qs, qds, kin, pot, hol, non, -m.p.rR * qds[:, THETA_R], stopped, self.evaluations
         )

@@ -59,6 +59,35 @@ def test_the_compiled_derivative_equals_the_formulas(params: str) -> None:
 
 
 @needs_cc
+@pytest.mark.parametrize("params", ["benchmark", "crescendo"])
+def test_the_compiled_completion_and_sample_equal_the_formulas(params: str) -> None:
+    """``complete`` (the pitch by Newton, the contact angles) and ``sample_state`` (q̇, the
+    energies, the constraint residuals); where the formulas find no pitch, neither does C."""
+    model = WhippleModel(resolve_parameters(params))
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        guess = np.array([1.0, 2.0, 0.0, rng.uniform(-3, 3), rng.uniform(-1.2, 1.2), 0.0,
+                          rng.uniform(-1.5, 1.5), 1.0, 2.0, 0.0, 0.0])  # fmt: skip
+        try:
+            expected = model.complete_numpy(guess, 0.0)
+        except ValueError:
+            with pytest.raises(ValueError, match="^no pitch angle"):
+                model.complete(guess, 0.0)
+            continue
+        q = model.complete(guess, 0.0)
+        np.testing.assert_allclose(q, expected, rtol=0, atol=1e-12)
+        u = rng.uniform(-1, 1, 3) * (2.0, 3.0, 30.0)
+        compiled_sample = model.sample_state(q, u)
+        states, model._compiled_states = model._compiled_states, None  # the formulas' path
+        formulas = model.sample_state(q, u)
+        model._compiled_states = states
+        np.testing.assert_allclose(compiled_sample[0], formulas[0], rtol=0, atol=1e-12 * 30)
+        for got, want in zip(compiled_sample[1:], formulas[1:], strict=True):
+            assert abs(got - want) <= 1e-12 * max(1.0, abs(want))
+    assert isinstance(model._compiled_states, compiled.CompiledWhippleStates)
+
+
+@needs_cc
 @pytest.mark.parametrize("mechanism", [PROTOTYPE, MECHANISM_PRESETS["light-4kg"]], ids=["prototype", "4kg"])
 def test_the_compiled_unmanned_derivative_equals_the_formulas(mechanism: MechanismParameters) -> None:
     """18 coordinates: the bicycle, the mechanism's joints and platform pose (closed by inverse

@@ -532,3 +532,82 @@ int bikesim_unmanned_state_derivative(const whipple_constants *c, const mechanis
     for (int j = 0; j < 4; j++) force[9 + j] += efforts[j];
     return constrained_solve(12, 18, 16, 6, Bm, gamma, Tt, M, force, qdd);
 }
+
+/* What ReferenceSimulator._sample records of a state (WhippleModel.sample_state): qd = Tt u
+ * (11) and out = (kinetic energy [J], potential energy [J] (zero at the ground, z down), the
+ * largest holonomic residual [m] (contact heights, tangency), the largest |B qd| [m/s]);
+ * returns 1 if the constraint matrix is singular. */
+int bikesim_whipple_sample(const whipple_constants *c, const double *q, const double *u, double *qd, double *out) {
+    pose_t P;
+    motion_t Mo;
+    double Bm[88], Tt[33], M[81], h[9], G[9];
+    pose(c, q, &P);
+    constraint_jacobian(c, &P, Bm);
+    if (speed_map(Bm, Tt)) return 1;
+    for (int i = 0; i < 11; i++) qd[i] = Tt[3 * i] * u[0] + Tt[3 * i + 1] * u[1] + Tt[3 * i + 2] * u[2];
+    motion(&P, qd, &Mo);
+    mass_and_bias(c, &P, &Mo, M, h, G);
+    double kinetic = 0.0, potential = 0.0, holonomic = 0.0, nonholonomic = 0.0;
+    for (int i = 0; i < 9; i++)
+        for (int j = 0; j < 9; j++) kinetic += qd[i] * M[9 * i + j] * qd[j];
+    for (int b = 0; b < 4; b++) {
+        double z = q[Z] + (b >= H_ ? P.r_S[2] : 0.0) + P.r_com[b][2];
+        potential += c->mass[b] * z;
+    }
+    double heights[4] = {q[Z] + c->rR * P.e[0][2], P.e_t[0][2],
+                         q[Z] + P.r_S[2] + P.r_com[F_][2] + c->rF * P.e[1][2], P.e_t[1][2]};
+    for (int i = 0; i < 4; i++) holonomic = fmax(holonomic, fabs(heights[i]));
+    for (int i = 0; i < 8; i++) {
+        double v = 0.0;
+        for (int j = 0; j < 11; j++) v += Bm[11 * i + j] * qd[j];
+        nonholonomic = fmax(nonholonomic, fabs(v));
+    }
+    out[0] = 0.5 * kinetic, out[1] = -c->g * potential, out[2] = holonomic, out[3] = nonholonomic;
+    return 0;
+}
+
+/* The front wheel's lowest rim point's height f and df/dtheta at the pitch theta (the third
+ * row of R_B, and of R_H = R_B rd, the front wheel centre o in the rear frame). */
+typedef struct {
+    double cph, sph, z_rear, rF, o[3], c00, c10, c20, c02, c12, c22;
+} front_height_t;
+
+static double front_height(const front_height_t *F, double theta, double *df) {
+    double cth = cos(theta), sth = sin(theta);
+    double r0 = -F->cph * sth, r1 = F->sph, r2 = F->cph * cth, d0 = -F->cph * cth, d2 = -F->cph * sth;
+    double h0 = r0 * F->c00 + r1 * F->c10 + r2 * F->c20, h2 = r0 * F->c02 + r1 * F->c12 + r2 * F->c22;
+    double g0 = d0 * F->c00 + d2 * F->c20, g2 = d0 * F->c02 + d2 * F->c22, rim = hypot(h0, h2);
+    *df = d0 * F->o[0] + d2 * F->o[2] + F->rF * (h0 * g0 + h2 * g2) / rim;
+    return F->z_rear + r0 * F->o[0] + r1 * F->o[1] + r2 * F->o[2] + F->rF * rim;
+}
+
+/* WhippleModel.complete: the eleven coordinates with Z, theta, alphaR, alphaF solved from the
+ * holonomic constraints (the rear contact in closed form, Newton on the pitch for the front
+ * wheel's lowest rim point, from theta_guess); returns 1 if no pitch puts both wheels down. */
+int bikesim_whipple_complete(const whipple_constants *c, const double *q_in, double theta_guess, double *q) {
+    memcpy(q, q_in, 11 * sizeof(double));
+    const double *ax = c->axis;
+    double K[9] = {0.0, -ax[2], ax[1], ax[2], 0.0, -ax[0], -ax[1], ax[0], 0.0}, K2[9], rd[9];
+    matmul(K, K, K2);
+    double sd = sin(q[DELTA]), cd1 = 1.0 - cos(q[DELTA]);
+    for (int i = 0; i < 9; i++) rd[i] = (i % 4 == 0 ? 1.0 : 0.0) + sd * K[i] + cd1 * K2[i];
+    front_height_t F = {cos(q[PHI]), sin(q[PHI]), -c->rR * cos(q[PHI]), c->rF, {0, 0, 0},
+                        rd[0], rd[3], rd[6], rd[2], rd[5], rd[8]};
+    matvec(rd, c->d_F, F.o);
+    for (int i = 0; i < 3; i++) F.o[i] += c->s[i];
+    double theta = theta_guess, df, f = front_height(&F, theta, &df);
+    for (int it = 0; it < 30 && !(fabs(f) < 1e-16); it++) {
+        double step = f / df;
+        theta -= step;
+        f = front_height(&F, theta, &df);
+        if (fabs(step) < 1e-15) break; /* converged to round-off */
+    }
+    if (!(fabs(f) < 1e-12)) return 1;
+    q[THETA] = theta;
+    pose_t P;
+    pose(c, q, &P);
+    q[Z] = F.z_rear;
+    q[ALPHA_R] = atan2(P.R[B_][6], P.R[B_][8]);
+    q[ALPHA_F] = atan2(P.R[H_][6], P.R[H_][8]);
+    return 0;
+}
