@@ -79,6 +79,10 @@ class Trajectory:
         return self.q[:, PSI]
 
 
+#: The integrated coordinates and speeds as index arrays (a list is converted at every use).
+_COORDINATES, _SPEEDS = np.array(INDEPENDENT_COORDINATES), np.array(INDEPENDENT_SPEEDS)
+
+
 class ReferenceSimulator:
     """Integrates the constrained equations of one bicycle."""
 
@@ -91,7 +95,7 @@ class ReferenceSimulator:
     def configuration(self, x: FloatArray) -> FloatArray:
         """The 11 coordinates from the integrator state (dependent ones solved)."""
         q = np.zeros(11)
-        q[list(INDEPENDENT_COORDINATES)] = x[:7]
+        q[_COORDINATES] = x[:7]
         q = self.model.complete(q, theta_guess=self._theta)
         self._theta = q[THETA]
         return q
@@ -106,8 +110,7 @@ class ReferenceSimulator:
 
     def rhs(self, torques: Torques) -> Callable[[float, FloatArray], FloatArray]:
         """The integrator's right-hand side f(t, x) under constant ``torques``."""
-        coords = list(INDEPENDENT_COORDINATES)
-        speeds = list(INDEPENDENT_SPEEDS)
+        coords, speeds = _COORDINATES, _SPEEDS
 
         def f(_t: float, x: FloatArray) -> FloatArray:
             self.evaluations += 1

@@ -182,6 +182,8 @@ def around_the_step(rounds: int, seconds: float) -> dict[str, Any]:
     }
     reference = reference_evaluations()
     derivatives: dict[str, list[float]] = {name: [] for name in reference}
+    runs = fig4_runs()
+    run_seconds: dict[str, list[float]] = {name: [] for name in runs}
     for r in range(rounds):
         for eid, env in reset_envs.items():
             resets[eid].append(reset_seconds(env))
@@ -191,6 +193,10 @@ def around_the_step(rounds: int, seconds: float) -> dict[str, Any]:
                 rollouts[f"{eid} {policy}"][path].append(done / wall)
         for name, evaluate in reference.items():
             derivatives[name].append(evaluations_per_second(evaluate, seconds))
+        for name, simulate in runs.items():
+            started = time.perf_counter()
+            simulate()
+            run_seconds[name].append(time.perf_counter() - started)
         print(f"around the step: round {r + 1}/{rounds}")
     for env in reset_envs.values():
         env.close()
@@ -221,6 +227,7 @@ def around_the_step(rounds: int, seconds: float) -> dict[str, Any]:
             for case, paths in rollouts.items()
         ],
         "reference": [{"function": name, **_spread("per_s", rates)} for name, rates in derivatives.items()],
+        "fig4_run": [{"source": name, **_spread("seconds", times)} for name, times in run_seconds.items()],
     }
 
 
@@ -260,6 +267,28 @@ def reference_evaluations() -> dict[str, Any]:
             qu, xu[10:]
         ),
     }
+
+
+def fig4_runs() -> dict[str, Any]:
+    """The Fig. 4 run (5 s from 4.6 m/s and a lean rate of 0.5 rad/s, sampled every 10 ms) in
+    this process on both sources at their defaults — the reference (DOP853 at 1e-12) and
+    MuJoCo's exact mode at the envs' 5 ms: callables to time."""
+    from bikesim.envs.defaults import BICYCLE
+    from bikesim.sim.simulation import Simulation
+
+    start = UprightState(speed=4.6, lean_rate=0.5)
+
+    def reference() -> None:
+        ReferenceSimulator(BENCHMARK).run(start, 5.0)
+
+    def exact() -> None:
+        sim = Simulation(
+            BENCHMARK, mode="exact", options=ModelOptions.for_timestep(BICYCLE.timestep("exact"))
+        )
+        sim.set_upright(start)
+        sim.run(None, 5.0, 0.01)
+
+    return {"reference": reference, "MuJoCo exact": exact}
 
 
 def run(rounds: int, seconds: float, compare: bool = True) -> dict[str, Any]:
@@ -444,7 +473,8 @@ def around_markdown(r: dict[str, Any]) -> list[str]:
         "## The reference",
         "",
         "Evaluations per second of the reference's state derivative at an upright state (5 m/s, "
-        "0.1 rad of lean).",
+        "0.1 rad of lean): compiled (`bikesim/reference/native/whipple.c`, the default) and the "
+        "numpy formulas it follows (`state_derivative_numpy`, what runs without a C compiler).",
         "",
         "| function | evaluations / s |",
         "|---|---:|",
@@ -453,6 +483,18 @@ def around_markdown(r: dict[str, Any]) -> list[str]:
         lines.append(
             f"| `{row['function']}` | {row['per_s']:,.0f} ({row['per_s_min']:,.0f}–{row['per_s_max']:,.0f}) |"
         )
+    if r.get("fig4_run"):
+        lines += [
+            "",
+            "The Fig. 4 run (5 s, sampled every 10 ms) in the process, without start-up: the "
+            "reference (DOP853, tolerances 1e-12) against MuJoCo's exact mode at 5 ms.",
+            "",
+            "| source | seconds |",
+            "|---|---:|",
+        ]
+        for row in r["fig4_run"]:
+            spread = f"{row['seconds_min']:.3f}–{row['seconds_max']:.3f}"
+            lines.append(f"| {row['source']} | {row['seconds']:.3f} ({spread}) |")
     if r["commands"]:
         lines += [
             "",
