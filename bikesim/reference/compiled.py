@@ -1,8 +1,8 @@
-"""The reference model's compiled dynamics: :meth:`WhippleModel.state_derivative
-<bikesim.reference.nonlinear.WhippleModel.state_derivative>` in C (``native/whipple.c`` beside
-this module, the same formula set step for step), built on first use and cached like the
-package's other native code (:mod:`bikesim.native`: keyed by the source, verified by its
-digest before loading).
+"""The reference models' compiled dynamics: the state derivatives of the Whipple model and of the
+unmanned bicycle, the Whipple model's completion and trajectory samples, in C (``native/whipple.c``
+beside this module, the numpy formulas step for step), built on first use and cached like the
+package's other native code (:mod:`bikesim.native`: keyed by the source, verified by its digest
+before loading).
 
 Without a C compiler the reference runs its numpy formulas, which give the same numbers to
 round-off (``tests/reference/test_compiled.py``: 1e-12 over random states); the compiled
