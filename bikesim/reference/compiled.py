@@ -158,7 +158,8 @@ class CompiledDerivative:
     """A compiled ``state_derivative`` — (q, u, torques[, efforts]) → (q̇, q̈) — for one
     model's constants: the Whipple model's (11 coordinates, 3 speeds) or the unmanned
     bicycle's (18, 6, and the mechanism's 4 efforts); :func:`compiled_whipple` and
-    :func:`compiled_unmanned` make them."""
+    :func:`compiled_unmanned` make them.  Its buffers are its own: one model is not to be
+    evaluated from several threads at once (a model per thread is)."""
 
     def __init__(
         self, function: Any, constants: tuple[ctypes.Structure, ...], nq: int, nu: int, efforts: int
