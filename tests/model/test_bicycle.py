@@ -153,3 +153,13 @@ def test_model_options_are_validated(field: str, value: object, rule: str) -> No
 def test_tyre_width_must_fit_the_wheel() -> None:
     with pytest.raises(ParameterError, match="tyre_half_width"):
         build_scene_spec(BENCHMARK, ModelOptions(tyre_half_width=0.2))
+
+
+def test_the_options_name_each_of_mujocos_integrators() -> None:
+    """``ModelOptions`` (no mujoco) accepts the names ``INTEGRATORS`` maps to MuJoCo's."""
+    from bikesim.model.common import INTEGRATORS
+    from bikesim.model.options import INTEGRATOR_NAMES
+
+    assert tuple(INTEGRATORS) == INTEGRATOR_NAMES
+    for name in INTEGRATOR_NAMES:
+        assert ModelOptions(integrator=name).integrator == name

@@ -21,13 +21,17 @@ PACKAGE = REPO / "bikesim"
 FORBIDDEN = ("mujoco", "gymnasium")
 
 #: Mujoco- and gymnasium-free modules outside the two folders: the namespace, the parameter
-#: layer, the task specification, the contact modes and the command line's parser.
+#: layer, the task specification, the contact modes, the model's options (the model package
+#: imports its MJCF builders on first use), the native build cache and the command line's parser.
 OTHERS = (
     "bikesim",
     "bikesim.parameters",
     "bikesim.conventions",
     "bikesim.states",
     "bikesim.sim.modes",
+    "bikesim.model",
+    "bikesim.model.options",
+    "bikesim.native",
     "bikesim.envs.observations",
     "bikesim.envs.tasks",
     "bikesim.envs.registration",
