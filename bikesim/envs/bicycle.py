@@ -203,7 +203,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         self.target_speed, self.initial_speed = spec.target_speed, spec.initial_speed
         self.reset_noise_scale, self.fall_lean = spec.reset_noise_scale, spec.fall_lean
         actions = spec.actions
-        self._action_index, self._zeroed_index = np.array(actions.actuators), np.array(actions.zeroed, int)
+        self._actions = actions
         self._action_is_ctrl = actions.is_ctrl  # a bool: the step's hot path
         self._action_box = spaces.Box(
             low=np.array(actions.low, np.float32), high=np.array(actions.high, np.float32), dtype=np.float32
@@ -370,10 +370,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         if self._action_is_ctrl:
             self.sim.data.ctrl[:] = action
         else:
-            ctrl = self.sim.data.ctrl  # ActionMap.ctrl, in place
-            ctrl.fill(0.0)
-            ctrl[self._action_index] = action
-            ctrl[self._zeroed_index] = 0.0
+            self._actions.write(self.sim.data.ctrl, action)
         impulse = self._pushes.due(self.sim.time, self.dt)
         if impulse:
             self.sim.push(impulse / self.dt)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from types import MappingProxyType
 from typing import Any
 
@@ -66,9 +67,22 @@ class ActionMap:
         held ones and any other control zero."""
         action = np.asarray(action, dtype=float)
         out = np.zeros((*action.shape[:-1], self.nu))
-        out[..., list(self.actuators)] = action
-        out[..., list(self.zeroed)] = 0.0
+        self.write(out, action)
         return out
+
+    def write(self, ctrl: FloatArray, action: Any) -> None:
+        """Write :meth:`ctrl` of ``action`` into ``ctrl`` in place (e.g. ``data.ctrl``, each step)."""
+        ctrl.fill(0.0)
+        ctrl[..., self._actuator_index] = action
+        ctrl[..., self._zeroed_index] = 0.0
+
+    @cached_property
+    def _actuator_index(self) -> NDArray[np.intp]:
+        return np.array(self.actuators, dtype=np.intp)
+
+    @cached_property
+    def _zeroed_index(self) -> NDArray[np.intp]:
+        return np.array(self.zeroed, dtype=np.intp)
 
 
 @dataclass(frozen=True)

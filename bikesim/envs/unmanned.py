@@ -228,8 +228,7 @@ class UnmannedBicycleEnv(BicycleEnv):
             b.mode,
             b.options,
             servo=b.servo,
-            cargo=_cargo_box(b.config),
-            scene=b.scene,
+            scene=b.scene,  # its cargo box, if any, is in the scene
         )
 
     def _prepare_episode(self, rng: np.random.Generator) -> None:

@@ -27,9 +27,12 @@ from bikesim.parameters import WhippleParameters
 class Torques(Protocol):
     """The applied torques [N m] (:class:`bikesim.reference.nonlinear.Torques`)."""
 
-    lean: float
-    steer: float
-    pedal: float
+    @property
+    def lean(self) -> float: ...
+    @property
+    def steer(self) -> float: ...
+    @property
+    def pedal(self) -> float: ...
 
 
 FloatArray = NDArray[np.float64]
@@ -204,13 +207,6 @@ class CompiledDerivative:
         return self._qd.copy(), self._qdd.copy()
 
 
-def compiled_whipple(constants: WhippleConstants) -> CompiledDerivative | None:
-    """The compiled Whipple ``state_derivative`` for these constants, or None without the library."""
-    lib = library()
-    function = None if lib is None else lib.bikesim_whipple_state_derivative
-    return None if function is None else CompiledDerivative(function, (constants,), 11, 3, 0)
-
-
 def compiled_unmanned(bicycle: WhippleConstants, mechanism: MechanismConstants) -> CompiledDerivative | None:
     """The compiled unmanned ``state_derivative`` for these constants, or None without the library."""
     lib = library()
@@ -218,13 +214,16 @@ def compiled_unmanned(bicycle: WhippleConstants, mechanism: MechanismConstants) 
     return None if function is None else CompiledDerivative(function, (bicycle, mechanism), 18, 6, 4)
 
 
-class CompiledWhippleStates:
-    """Two more of the Whipple model's state functions in C, for one model's constants
-    (:func:`compiled_states` makes one): :meth:`complete` (``WhippleModel.complete``) and
-    :meth:`sample` (``WhippleModel.sample_state``)."""
+class CompiledWhipple:
+    """The Whipple model's compiled functions, for one model's constants (:func:`compiled_whipple`
+    makes one): :attr:`state_derivative` (``WhippleModel.state_derivative``), :meth:`complete`
+    (``WhippleModel.complete``) and :meth:`sample` (``WhippleModel.sample_state``)."""
 
     def __init__(self, constants: WhippleConstants, lib: ctypes.CDLL) -> None:
         self._constants = constants
+        self.state_derivative = CompiledDerivative(
+            lib.bikesim_whipple_state_derivative, (constants,), 11, 3, 0
+        )
         self._complete, self._sample = lib.bikesim_whipple_complete, lib.bikesim_whipple_sample
         self._q, self._u, self._qd, self._out = np.zeros(11), np.zeros(3), np.zeros(11), np.zeros(4)
         self._qin = np.zeros(11)
@@ -250,7 +249,7 @@ class CompiledWhippleStates:
         return self._qd.copy(), kinetic, potential, holonomic, nonholonomic
 
 
-def compiled_states(constants: WhippleConstants) -> CompiledWhippleStates | None:
-    """The compiled :class:`CompiledWhippleStates` for these constants, or None without the library."""
+def compiled_whipple(constants: WhippleConstants) -> CompiledWhipple | None:
+    """The compiled :class:`CompiledWhipple` for these constants, or None without the library."""
     lib = library()
-    return None if lib is None else CompiledWhippleStates(constants, lib)
+    return None if lib is None else CompiledWhipple(constants, lib)

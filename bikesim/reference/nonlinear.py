@@ -61,12 +61,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
 from bikesim.parameters import WhippleParameters
+from bikesim.reference.compiled import CompiledWhipple, WhippleConstants, compiled_whipple
 
 FloatArray = NDArray[np.float64]
 
@@ -135,8 +136,6 @@ class Torques:
 
 
 #: Body order in the stacked arrays: rear frame, rear wheel, front frame, front wheel.
-#: Not looked up yet (the compiled kernel of :meth:`WhippleModel.state_derivative`).
-_UNSET = object()
 BODIES = ("B", "R", "H", "F")
 _B, _R, _H, _F = range(4)
 
@@ -203,8 +202,6 @@ class WhippleModel:
             "F": np.diag([p.IFxx, p.IFyy, p.IFxx]),
         }
         self._inertia_stack = np.stack([self.inertia[b] for b in BODIES])
-        self._kernel: object = _UNSET  # the compiled state derivative, made on first use
-        self._compiled_states: object = _UNSET  # and its complete / sample_state
 
     # -- configuration ---------------------------------------------------------------
 
@@ -242,10 +239,10 @@ class WhippleModel:
         """
         q = np.array(q, dtype=float)
         theta = float(q[THETA] if theta_guess is None else theta_guess)
-        states = self._states()
-        if states is None:
+        compiled = self.compiled
+        if compiled is None:
             return self.complete_numpy(q, theta)
-        done = states.complete(q, theta)
+        done = compiled.complete(q, theta)
         if done is None:
             raise ValueError("no pitch angle puts both wheels on the ground (front contact lost)")
         return done
@@ -471,40 +468,32 @@ class WhippleModel:
         """(q̇, q̈) at the configuration q (holonomic constraints satisfied) and speeds u: the
         formulas of :meth:`state_derivative_numpy`, compiled (:mod:`bikesim.reference.compiled`;
         those formulas themselves without a C compiler)."""
-        kernel = self._kernel
-        if kernel is _UNSET:
-            from bikesim.reference.compiled import compiled_whipple
-
-            kernel = self._kernel = compiled_whipple(self.compiled_constants())
-        if kernel is not None:
-            return kernel(q, u, torques)  # type: ignore[operator]
+        compiled = self.compiled
+        if compiled is not None:
+            return compiled.state_derivative(q, u, torques)
         return self.state_derivative_numpy(q, u, torques)
 
     def sample_state(self, q: FloatArray, u: FloatArray) -> tuple[FloatArray, float, float, float, float]:
         """What a sampled trajectory records of the state (q, u): q̇, the kinetic and potential
         energy [J] (:meth:`energy`), the largest holonomic residual [m] and |B q̇| [m/s];
         compiled (:mod:`bikesim.reference.compiled`), or from the formulas without a compiler."""
-        states = self._states()
-        if states is not None:
-            return states.sample(q, u)
+        compiled = self.compiled
+        if compiled is not None:
+            return compiled.sample(q, u)
         B = self.constraint_jacobian(self.pose(q))
         qd = self.speed_map(B) @ np.asarray(u, dtype=float)
         kinetic, potential = self.energy(q, qd)
         holonomic = float(np.max(np.abs(self.holonomic_residuals(q))))
         return qd, kinetic, potential, holonomic, float(np.max(np.abs(B @ qd)))
 
-    def _states(self) -> Any:
-        """The compiled ``complete`` and ``sample_state`` (``CompiledWhippleStates``), or None."""
-        if self._compiled_states is _UNSET:
-            from bikesim.reference.compiled import compiled_states
+    @cached_property
+    def compiled(self) -> CompiledWhipple | None:
+        """This model's compiled functions (made on first use), or None without a C compiler:
+        :meth:`state_derivative`, :meth:`complete` and :meth:`sample_state` then run the formulas."""
+        return compiled_whipple(self.compiled_constants())
 
-            self._compiled_states = compiled_states(self.compiled_constants())
-        return self._compiled_states
-
-    def compiled_constants(self) -> Any:
-        """This model's constants for the compiled code (``bikesim.reference.compiled.WhippleConstants``)."""
-        from bikesim.reference.compiled import WhippleConstants
-
+    def compiled_constants(self) -> WhippleConstants:
+        """This model's constants for the compiled code."""
         vectors = {"axis": self.axis, "b_B": self.b_B, "s": self.s, "h_H": self.h_H, "d_F": self.d_F}
         return WhippleConstants.of(self.p, vectors, self._mass_stack, self._inertia_stack)
 

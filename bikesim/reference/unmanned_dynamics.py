@@ -33,6 +33,7 @@ No mujoco here.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,7 @@ from numpy.typing import NDArray
 
 from bikesim.mechanism import MechanismParameters, Pose
 from bikesim.parameters import WhippleParameters
+from bikesim.reference.compiled import CompiledDerivative, MechanismConstants, compiled_unmanned
 from bikesim.reference.mechanism_dynamics import MechanismKinematics
 from bikesim.reference.nonlinear import Pose as BicyclePose
 from bikesim.reference.nonlinear import Torques, WhippleModel, _cross
@@ -61,8 +63,6 @@ DEPENDENT_SPEEDS = tuple(i for i in range(18) if i not in INDEPENDENT_SPEEDS)
 #: Integrated coordinates: the bicycle's seven independent ones and the platform pose.
 INDEPENDENT_COORDINATES = (X, Y, PSI, PHI, DELTA, THETA_R, THETA_F, 13, 14, 15)
 
-#: Not looked up yet (the compiled kernel of :meth:`UnmannedBicycleModel.state_derivative`).
-_UNSET = object()
 #: Planar (p, q) → rear frame (paper axes): p along y, q along −z.
 _PLANE = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, -1.0]])
 
@@ -109,7 +109,6 @@ class UnmannedBicycleModel:
         self.bicycle = WhippleModel(p)
         self.mechanism = MechanismKinematics(m)
         self.mount = np.array([m.mount_x, 0.0, -(m.mount_height - p.rR)])
-        self._kernel: object = _UNSET  # the compiled state derivative, made on first use
 
     def complete(self, q: FloatArray, theta_guess: float | None = None) -> FloatArray:
         """All 18 coordinates from the independent ones (Z, θ, α_R, α_F from the wheel
@@ -273,17 +272,18 @@ class UnmannedBicycleModel:
         """(q̇, q̈) at a completed configuration q and independent speeds u (6): the formulas
         of :meth:`state_derivative_numpy`, compiled (:mod:`bikesim.reference.compiled`; those
         formulas themselves without a C compiler)."""
-        kernel = self._kernel
-        if kernel is _UNSET:
-            from bikesim.reference.compiled import MechanismConstants, compiled_unmanned
-
-            m, k = self.m, self.mechanism
-            lengths = {"b": m.b, "L": m.L, "a": m.a, "h0": k.h0, "load_height": m.load_height}
-            mechanism = MechanismConstants.of(lengths, self.mount, k.masses, k.alpha, k.beta)
-            kernel = self._kernel = compiled_unmanned(self.bicycle.compiled_constants(), mechanism)
-        if kernel is not None:
-            return kernel(q, u, torques, efforts)  # type: ignore[operator]
+        compiled = self.compiled
+        if compiled is not None:
+            return compiled(q, u, torques, efforts)
         return self.state_derivative_numpy(q, u, torques, efforts)
+
+    @cached_property
+    def compiled(self) -> CompiledDerivative | None:
+        """The compiled state derivative (made on first use), or None without a C compiler."""
+        m, k = self.m, self.mechanism
+        lengths = {"b": m.b, "L": m.L, "a": m.a, "h0": k.h0, "load_height": m.load_height}
+        mechanism = MechanismConstants.of(lengths, self.mount, k.masses, k.alpha, k.beta)
+        return compiled_unmanned(self.bicycle.compiled_constants(), mechanism)
 
     def state_derivative_numpy(
         self,

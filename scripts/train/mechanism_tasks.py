@@ -148,8 +148,8 @@ def summarize(rows: list[dict[str, Any]], name: str) -> dict[str, Any]:
         and max(out["lqr, steer only"]["rates"]) <= FLOOR_BASELINE
     )
     out["complete"] = trained
-    out["lean_channel"] = lean_channel(name)
     out["ppo_short"] = bool(out["ppo"]["rates"]) and max(out["ppo"]["rates"]) < FLOOR_POLICY
+    out["lean_channel"] = lean_channel(name) if out["ppo_short"] else None  # read where PPO falls short
     return out
 
 

@@ -47,7 +47,7 @@ def _random_states(model: WhippleModel, rng: np.random.Generator, n: int) -> lis
 def test_the_compiled_derivative_equals_the_formulas(params: str) -> None:
     model = WhippleModel(resolve_parameters(params))
     model.state_derivative(*_random_states(model, np.random.default_rng(0), 1)[0])
-    assert isinstance(model._kernel, compiled.CompiledDerivative)
+    assert isinstance(model.compiled, compiled.CompiledWhipple)
     worst = 0.0
     for q, u, torques in _random_states(model, np.random.default_rng(7), 300):
         qd, qdd = model.state_derivative(q, u, torques)
@@ -78,13 +78,13 @@ def test_the_compiled_completion_and_sample_equal_the_formulas(params: str) -> N
         np.testing.assert_allclose(q, expected, rtol=0, atol=1e-12)
         u = rng.uniform(-1, 1, 3) * (2.0, 3.0, 30.0)
         compiled_sample = model.sample_state(q, u)
-        states, model._compiled_states = model._compiled_states, None  # the formulas' path
+        kept, model.compiled = model.compiled, None  # the formulas' path
         formulas = model.sample_state(q, u)
-        model._compiled_states = states
+        model.compiled = kept
         np.testing.assert_allclose(compiled_sample[0], formulas[0], rtol=0, atol=1e-12 * 30)
         for got, want in zip(compiled_sample[1:], formulas[1:], strict=True):
             assert abs(got - want) <= 1e-12 * max(1.0, abs(want))
-    assert isinstance(model._compiled_states, compiled.CompiledWhippleStates)
+    assert isinstance(model.compiled, compiled.CompiledWhipple)
 
 
 @needs_cc
@@ -106,7 +106,7 @@ def test_the_compiled_unmanned_derivative_equals_the_formulas(mechanism: Mechani
         qd_ref, qdd_ref = model.state_derivative_numpy(q, u, torques, efforts)
         np.testing.assert_allclose(qd, qd_ref, rtol=0, atol=1e-12 * max(1.0, np.abs(qd_ref).max()))
         np.testing.assert_allclose(qdd, qdd_ref, rtol=0, atol=1e-12 * max(1.0, np.abs(qdd_ref).max()))
-    assert isinstance(model._kernel, compiled.CompiledDerivative)
+    assert isinstance(model.compiled, compiled.CompiledDerivative)
 
 
 @needs_cc
@@ -144,7 +144,7 @@ def test_without_a_compiler_the_formulas_run(tmp_path: Path) -> None:
         "m = WhippleModel(BENCHMARK)\n"
         "q = m.complete(np.array([0, 0, 0, 0.2, 0.1, 0, 0.3, 0, 0, 0, 0.0]))\n"
         "qd, qdd = m.state_derivative(q, np.array([0.1, 0.2, -15.0]))\n"
-        "assert m._kernel is None\n"
+        "assert m.compiled is None\n"
         "assert np.array_equal(qdd, m.state_derivative_numpy(q, np.array([0.1, 0.2, -15.0]))[1])\n"
         "print('ok')\n"
     )

@@ -116,6 +116,16 @@ typedef struct {
     double e[2][3], e_t[2][3]; /* contact_dirs */
 } pose_t;
 
+/* WhippleModel.steer_rotation: the front frame relative to the rear frame, I + sin(delta) K
+ * + (1 - cos(delta)) K^2 with K = skew(axis) */
+static void steer_rotation(const whipple_constants *c, double delta, double rd[9]) {
+    const double *ax = c->axis;
+    double K[9] = {0.0, -ax[2], ax[1], ax[2], 0.0, -ax[0], -ax[1], ax[0], 0.0}, K2[9];
+    matmul(K, K, K2);
+    double sd = sin(delta), cd1 = 1.0 - cos(delta);
+    for (int i = 0; i < 9; i++) rd[i] = (i % 4 == 0 ? 1.0 : 0.0) + sd * K[i] + cd1 * K2[i];
+}
+
 /* WhippleModel.pose */
 static void pose(const whipple_constants *c, const double *q, pose_t *P) {
     double cps = cos(q[PSI]), sps = sin(q[PSI]), cph = cos(q[PHI]), sph = sin(q[PHI]);
@@ -123,12 +133,9 @@ static void pose(const whipple_constants *c, const double *q, pose_t *P) {
     double RB[9] = {cps * cth - sps * sph * sth, -sps * cph, cps * sth + sps * sph * cth,
                     sps * cth + cps * sph * sth, cps * cph, sps * sth - cps * sph * cth,
                     -cph * sth, sph, cph * cth};
-    /* steer_rotation: I + sin(delta) K + (1 - cos(delta)) K^2, K = skew(axis) */
     const double *ax = c->axis;
-    double K[9] = {0.0, -ax[2], ax[1], ax[2], 0.0, -ax[0], -ax[1], ax[0], 0.0}, K2[9], Rd[9], RH[9];
-    matmul(K, K, K2);
-    double sd = sin(q[DELTA]), cd1 = 1.0 - cos(q[DELTA]);
-    for (int i = 0; i < 9; i++) Rd[i] = (i % 4 == 0 ? 1.0 : 0.0) + sd * K[i] + cd1 * K2[i];
+    double Rd[9], RH[9];
+    steer_rotation(c, q[DELTA], Rd);
     matmul(RB, Rd, RH);
     memcpy(P->R[B_], RB, sizeof RB), memcpy(P->R[R_], RB, sizeof RB);
     memcpy(P->R[H_], RH, sizeof RH), memcpy(P->R[F_], RH, sizeof RH);
@@ -586,11 +593,8 @@ static double front_height(const front_height_t *F, double theta, double *df) {
  * wheel's lowest rim point, from theta_guess); returns 1 if no pitch puts both wheels down. */
 int bikesim_whipple_complete(const whipple_constants *c, const double *q_in, double theta_guess, double *q) {
     memcpy(q, q_in, 11 * sizeof(double));
-    const double *ax = c->axis;
-    double K[9] = {0.0, -ax[2], ax[1], ax[2], 0.0, -ax[0], -ax[1], ax[0], 0.0}, K2[9], rd[9];
-    matmul(K, K, K2);
-    double sd = sin(q[DELTA]), cd1 = 1.0 - cos(q[DELTA]);
-    for (int i = 0; i < 9; i++) rd[i] = (i % 4 == 0 ? 1.0 : 0.0) + sd * K[i] + cd1 * K2[i];
+    double rd[9];
+    steer_rotation(c, q[DELTA], rd);
     front_height_t F = {cos(q[PHI]), sin(q[PHI]), -c->rR * cos(q[PHI]), c->rF, {0, 0, 0},
                         rd[0], rd[3], rd[6], rd[2], rd[5], rd[8]};
     matvec(rd, c->d_F, F.o);
