@@ -20,7 +20,11 @@ zero-pitch configuration.  The signs of the joints are chosen so that
   ``θ_F = -qpos[front_wheel]`` (he has v = -r_R θ̇_R);
 * the MuJoCo roll, yaw and pitch of the rear frame are φ, -ψ and -θ.
 
-Nothing outside this module converts between the two frames.
+Nothing outside this module converts between the two frames — but for one transcription:
+the motion row an environment step reads is computed in C (``bikesim/sim/native/motion.c``,
+:func:`yaw_roll_pitch_from_matrix`, :func:`yaw_roll_pitch_rates` and the ground position
+written out operation for operation), and ``tests/sim/test_motion_row.py`` holds it equal to
+these functions bit for bit.
 """
 
 from __future__ import annotations

@@ -35,10 +35,17 @@ def cache_dir() -> Path:
     return Path(root)
 
 
+#: The compiler's flags: optimized, and no contraction of a multiply and an add into one fused
+#: operation, so that the C arithmetic rounds as the Python and numpy formulas it transcribes.
+COMPILE_FLAGS = ("-O2", "-ffp-contract=off", "-shared", "-fPIC")
+
+
 def library_target(stem: str, key: bytes) -> Path:
-    """The cached library ``stem-<16 hex digits of sha256(key)>`` with the platform's suffix."""
+    """The cached library ``stem-<16 hex digits of sha256(key and the compile flags)>`` with the
+    platform's suffix."""
     suffix = sysconfig.get_config_var("SHLIB_SUFFIX") or ".so"
-    return cache_dir() / f"{stem}-{hashlib.sha256(key).hexdigest()[:16]}{suffix}"
+    digest = hashlib.sha256(key + " ".join(COMPILE_FLAGS).encode()).hexdigest()
+    return cache_dir() / f"{stem}-{digest[:16]}{suffix}"
 
 
 def digest_path(target: Path) -> Path:
@@ -92,7 +99,7 @@ def compile_library(
         for name, text in (headers or {}).items():
             (Path(tmp) / name).write_text(text, encoding="utf-8")
         includes = [arg for folder in include for arg in ("-I", folder)]
-        cmd = [compiler, "-O2", "-shared", "-fPIC", *includes, "-I", tmp, *map(str, sources), "-o", str(out),
+        cmd = [compiler, *COMPILE_FLAGS, *includes, "-I", tmp, *map(str, sources), "-o", str(out),
                *link, "-lm"]  # fmt: skip
         try:
             result = subprocess.run(cmd, capture_output=True, text=True, check=False)

@@ -20,15 +20,15 @@ from bikesim.envs.config import BicycleEnvConfig, with_argument_table
 from bikesim.envs.defaults import BICYCLE, PUSH_HORIZON, RESET_NOISE, EnvDefaults
 from bikesim.envs.definition import EnvBuild
 from bikesim.envs.disturbances import PushSchedule
-from bikesim.envs.observations import OBSERVATION, Entry, bicycle_observation, observation_index
+from bikesim.envs.observations import OBSERVATION, Entry, observation_index
 from bikesim.envs.options import (
     SceneView,
     initial_state_option,
     render_modes,
     render_size,
 )
+from bikesim.envs.outcome import StepOutcome, nan_info
 from bikesim.envs.speed_loop import SpeedController
-from bikesim.envs.tasks import Observation, fell
 from bikesim.mechanism.servo import PlatformServo
 from bikesim.model import ModelOptions, build_scene_spec
 from bikesim.parameters import WhippleParameters
@@ -38,12 +38,8 @@ from bikesim.sim.simulation import Simulation
 from bikesim.states import UprightState
 
 FloatArray = NDArray[np.float64]
-#: ``info`` key of each reward term.
-_REWARD_KEYS = {k: f"reward_{k}" for k in ("alive", "lean", "speed", "heading", "progress", "effort")}
 #: The speed error's entry in the observation (``speed_hold`` reads it).
 _SPEED_ERROR = observation_index("speed_error")
-#: ``info``'s physical entries (NaN after a diverged step).
-_INFO_KEYS = ("lean", "steer", "speed", "heading_error", "slip", "energy")
 
 
 _RESET_NOISE = np.array(RESET_NOISE)
@@ -150,7 +146,9 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
     metadata = {"render_modes": render_modes(), "render_fps": 100}  # noqa: RUF012 (gymnasium's convention)
     #: (name, unit, low, high) of each observation, in order.
     observation_spec: tuple[Entry, ...] = OBSERVATION
-    #: Whether open-loop episodes may run through ``mujoco.rollout`` (no per-step Python).
+    #: The motion row's entries (:data:`bikesim.sim.layout.MOTION`) after the bicycle's observations.
+    observation_rows: tuple[int, ...] = ()
+    #: Whether open-loop episodes may run batched (:mod:`bikesim.rollout.batched`: no per-step Python).
     supports_batched_rollout = True
     #: Default contact mode, control period and timesteps (:mod:`bikesim.envs.defaults`).
     defaults: EnvDefaults = BICYCLE
@@ -197,6 +195,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         """Terminate when the speed is more than this from the target [m/s] (inf: never)."""
         self.speed_hold = c.speed_hold
         self.sim = self._simulation(b)
+        self._ctrl = self.sim.data.ctrl  # a view bound once (each attribute access makes one)
         self.frame_skip, self.dt = spec.frame_skip, self.sim.timestep * spec.frame_skip
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
         self.weights = self.task.weights
@@ -209,14 +208,17 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
             low=np.array(actions.low, np.float32), high=np.array(actions.high, np.float32), dtype=np.float32
         )
         self._action_low, self._action_high = self._action_box.low, self._action_box.high
-        #: The action bounds (the effort term's scale), as floats.
-        self._action_scale = [float(h) for h in self._action_high]
+        self._action_bounds = (self._action_low.tolist(), self._action_high.tolist())
         self.action_space = self._action_box
         self.observation_space = spaces.Box(
             low=spec.observation_low, high=spec.observation_high, dtype=np.float64
         )
-        self._obs_low, self._obs_high = self.observation_space.low, self.observation_space.high
-        self._obs_bounds = (self._obs_low.tolist(), self._obs_high.tolist())  # as floats: a faster test
+        self._outcome = StepOutcome(
+            self.task, self.target_speed, self.fall_lean, self.speed_tolerance,
+            [float(h) for h in self._action_high], self.observation_space.low, self.observation_space.high,
+            self.observation_rows,
+        )  # fmt: skip
+        """The step's outcome from the simulation's motion rows (:mod:`bikesim.envs.outcome`)."""
         self._last_obs = np.zeros(len(self.observation_spec))
         self._pushes = PushSchedule()
         self._speed_loop = SpeedController(float(self._action_high[0]), self.dt) if c.speed_hold else None
@@ -238,56 +240,50 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         )
         self._prepare_episode(rng)
         self.sim.set_upright(state)
-        obs_state = self._task_observation()
-        self.task.reset(rng, obs_state)
+        obs, info = self._outcome.first(self.sim.motion_row(), rng)
         self._pushes = self.pushes.draw(rng, PUSH_HORIZON) if self.pushes is not None else PushSchedule()
         if self._speed_loop is not None:
             self._speed_loop.reset()
-        heading_error = self.task.heading_error(obs_state)
-        obs = self._observation(obs_state, heading_error)
         self._last_obs = obs
-        return obs, self._info(obs_state, heading_error)
+        return obs, info
 
     def step(self, action: Any) -> tuple[FloatArray, float, bool, bool, dict]:
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
         box = self._action_box
-        if a.shape != box.shape:
-            raise ValueError(f"action: expected shape {box.shape}, got {np.shape(action)}")
-        if not all(map(math.isfinite, a.tolist())):
-            raise ValueError(f"action: must be finite, got {a.tolist()}")
-        a = np.minimum(np.maximum(a, self._action_low), self._action_high)  # np.clip, less overhead
+        if isinstance(action, np.ndarray) and action.shape == box.shape and action.dtype.kind == "f":
+            values = action.tolist()  # what a policy gives: the float conversions below, at less cost
+        else:
+            a = np.asarray(action, dtype=np.float64).reshape(-1)
+            if a.shape != box.shape:
+                raise ValueError(f"action: expected shape {box.shape}, got {np.shape(action)}")
+            values = a.tolist()
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f"action: must be finite, got {values}")
+        # np.clip's rounding, on a few floats (numpy's calls cost more than the arithmetic)
+        clipped = [min(max(x, lo), hi) for x, lo, hi in zip(values, *self._action_bounds, strict=True)]
         try:
-            self._actuate(a)
+            row = self._actuate(clipped)
         except SimulationDiverged:
-            info = {"diverged": True, "time": self.sim.time, **dict.fromkeys(_INFO_KEYS, math.nan)}
-            info.update(dict.fromkeys(_REWARD_KEYS.values(), 0.0))
-            return self._last_obs.copy(), 0.0, True, False, info
-        obs, reward, fallen, info = self.outcome(a)
+            return self._last_obs.copy(), 0.0, True, False, nan_info(self.sim.time)
+        obs, reward, fallen, info = self._outcome.one(row, clipped)
+        self._last_obs = obs
         if self.render_mode == "human":
             self.render()
         return obs, reward, fallen, False, info
 
     def outcome(self, action: FloatArray) -> tuple[FloatArray, float, bool, dict[str, Any]]:
         """What :meth:`step` returns after its physics steps — observation, reward, whether it
-        fell, info — for the state now in ``sim.data`` and the clipped ``action`` (the batched
-        rollouts replay their states through it); advances the task."""
-        state = self._task_observation()
-        self.task.update(state, self.sim.time)
-        effort = sum((u / h) ** 2 for u, h in zip(action.tolist(), self._action_scale, strict=True))
-        terms = self.task.reward_terms(state, effort)
-        heading_error = self.task.heading_error(state)
-        obs = self._observation(state, heading_error)
-        low, high = self._obs_bounds
-        outside = any(x < lo or x > hi for x, lo, hi in zip(obs.tolist(), low, high, strict=True))
-        if outside:  # stepped on past a fall: the observation kept in its space, the episode ended
-            obs = np.minimum(np.maximum(obs, self._obs_low), self._obs_high)
+        fell, info — for the state now in ``sim.data`` and the clipped ``action``; advances the
+        task (:meth:`~bikesim.envs.outcome.StepOutcome.one` of :meth:`Simulation.motion_row`)."""
+        obs, reward, fallen, info = self._outcome.one(self.sim.motion_row(), action)
         self._last_obs = obs
-        ground, error = self.sim.frame_on_ground(), state.speed - self.target_speed
-        fallen = outside or fell(state.lean, self.fall_lean, ground, error, self.speed_tolerance)
-        info = self._info(state, heading_error)
-        for k, v in terms.items():
-            info[_REWARD_KEYS[k]] = v
-        return obs, float(sum(terms.values())), bool(fallen), info
+        return obs, reward, fallen, info
+
+    def outcomes(
+        self, rows: FloatArray, actions: FloatArray
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_], dict[str, FloatArray]]:
+        """:meth:`outcome` of consecutive steps at once, from their motion rows (the batched
+        rollouts; :meth:`~bikesim.envs.outcome.StepOutcome.many`); advances the task."""
+        return self._outcome.many(rows, actions)
 
     def render(self) -> Any:
         """``rgb_array``: an (height, width, 3) uint8 image from the tracking camera
@@ -362,38 +358,22 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         overwrites theirs at every physics step)."""
         return self.definition.actions.ctrl(action)
 
-    def _actuate(self, action: FloatArray) -> None:
+    def _actuate(self, action: list[float]) -> list[float]:
         """Apply a (clipped) action for one control step (``frame_skip`` physics steps), and
-        the pushes that fall due within it."""
+        the pushes that fall due within it; the motion row of the state reached."""
         if self._speed_loop is not None:  # the pedal from the speed error at the step's start
-            action = np.array([self._speed_loop(float(self._last_obs[_SPEED_ERROR])), *action[1:]])
+            action = [self._speed_loop(float(self._last_obs[_SPEED_ERROR])), *action[1:]]
         if self._action_is_ctrl:
-            self.sim.data.ctrl[:] = action
+            self._ctrl[:] = action
         else:
-            self._actions.write(self.sim.data.ctrl, action)
-        impulse = self._pushes.due(self.sim.time, self.dt)
-        if impulse:
-            self.sim.push(impulse / self.dt)
+            self._actions.write(self._ctrl, action)
+        impulse = self._pushes.due(self.sim.time, self.dt) if self.pushes is not None else 0.0
+        if not impulse:
+            return self.sim.advance(self.frame_skip)
+        self.sim.push(impulse / self.dt)
         self.sim.step(self.frame_skip)
-        if impulse:
-            self.sim.push(0.0)
-
-    def _extra_observation(self) -> list[float]:
-        return []
-
-    # -- helpers -------------------------------------------------------------------------
-
-    def _task_observation(self) -> Observation:
-        return self.sim.motion()
-
-    def _observation(self, s: Observation, heading_error: float) -> FloatArray:
-        entries = bicycle_observation(s, self.target_speed, heading_error, self.task.target_distance(s))
-        return np.array([*entries, *self._extra_observation()])
-
-    def _info(self, s: Observation, heading_error: float) -> dict[str, Any]:
-        slip, energy = max(self.sim.slip_speeds().tolist()), self.sim.energy()  # a diverged step: its own
-        return {"lean": s.lean, "steer": s.steer, "speed": s.speed, "heading_error": heading_error,
-                "slip": slip, "energy": energy, "diverged": False, "time": self.sim.time}  # fmt: skip
+        self.sim.push(0.0)
+        return self.sim.motion_row()
 
 
 BicycleEnv.__doc__ = with_argument_table(BicycleEnv.__doc__, BicycleEnvConfig)

@@ -73,6 +73,12 @@ class ActionMap:
     def write(self, ctrl: FloatArray, action: Any) -> None:
         """Write :meth:`ctrl` of ``action`` into ``ctrl`` in place (e.g. ``data.ctrl``, each step)."""
         ctrl.fill(0.0)
+        if ctrl.ndim == 1:  # one step's: a few scalar stores cost less than two index arrays
+            for i, value in zip(self.actuators, action, strict=True):
+                ctrl[i] = value
+            for i in self.zeroed:
+                ctrl[i] = 0.0
+            return
         ctrl[..., self._actuator_index] = action
         ctrl[..., self._zeroed_index] = 0.0
 

@@ -20,8 +20,11 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from bikesim.states import BicycleMotion
+
+FloatArray = NDArray[np.float64]
 
 TASKS = ("balance", "heading", "path")
 #: Steps of the ``heading`` task's commanded heading drawn at each reset (4 s apart: 256 s).
@@ -95,13 +98,16 @@ def reward_terms(
     progress: Any,
     effort: Any,
 ) -> dict[str, Any]:
-    """The reward terms of the module docstring (the ``heading`` term is zero in ``balance``)."""
+    """The reward terms of the module docstring (the ``heading`` term is zero in ``balance``).
+    Squares are products: ``x * x`` rounds alike in Python, numpy and JAX, where Python's
+    ``x**2`` (libm's ``pow``) differs from it in the last bit for about one number in a thousand."""
     w = weights
+    speed_error = speed - target_speed
     return {
         "alive": w.alive + 0.0 * lean,
-        "lean": -w.lean * lean**2,
-        "speed": -w.speed * (speed - target_speed) ** 2,
-        "heading": -w.heading * heading_error**2 if task != "balance" else 0.0 * lean,
+        "lean": -w.lean * (lean * lean),
+        "speed": -w.speed * (speed_error * speed_error),
+        "heading": -w.heading * (heading_error * heading_error) if task != "balance" else 0.0 * lean,
         "progress": w.progress * progress,
         "effort": -w.effort * effort,
     }
@@ -189,6 +195,14 @@ class Task:
             effort,
         )
 
+    def chunk(self, motion: Observation, times: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The task over consecutive control steps at once (``motion``'s fields arrays, one
+        entry per step at ``times``), advanced as :meth:`update` and :meth:`reward_terms` step
+        by step would: each step's heading error, waypoint distance and progress, equal to the
+        step-by-step values bit for bit (the batched rollouts)."""
+        zeros = np.zeros(len(times))
+        return zeros, zeros, zeros
+
     def state(self) -> dict[str, Any]:
         return {}
 
@@ -232,6 +246,18 @@ class HeadingTask(Task):
 
     def heading_error(self, obs: Observation) -> float:
         return wrap_angle(self.target - obs.yaw)
+
+    def chunk(self, motion: Observation, times: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        targets, start, n = np.empty(len(times)), 0, len(times)
+        while start < n:  # up to the step at which the next change is due, then that step
+            due = max(start, int(np.searchsorted(times, self._next_change, side="left")))
+            targets[start:due] = self.target
+            if due < n:
+                self.update(motion, float(times[due]))
+                targets[due] = self.target
+            start = due + 1
+        zeros = np.zeros(n)
+        return wrap_angle(targets - motion.yaw), zeros, zeros
 
     def state(self) -> dict[str, Any]:
         return {
@@ -296,6 +322,32 @@ class PathTask(Task):
         distance = self.target_distance(obs)
         progress, self._distance = self._distance - distance, distance
         return super().reward_terms(obs, effort, progress)
+
+    def chunk(self, motion: Observation, times: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        n, xs, ys = len(times), np.asarray(motion.x).tolist(), np.asarray(motion.y).tolist()
+        distance, previous, tx, ty = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        k = 0
+        while k < n:  # the steps to the next waypoint reached, then the step that reaches it
+            x, y = self._target()
+            ahead = [math.hypot(x - a, y - b) for a, b in zip(xs[k:], ys[k:], strict=True)]
+            last = self.index >= self.count - 1
+            reached = next((j for j, d in enumerate(ahead) if d < self.reach), None) if not last else None
+            end = n if reached is None else k + reached
+            if end > k:
+                distance[k:end], previous[k:end] = ahead[: end - k], [self._distance, *ahead[: end - k - 1]]
+                tx[k:end], ty[k:end] = x, y
+                self._distance = ahead[end - k - 1]
+            if end < n:  # the waypoint reached: its successor's distance, no progress
+                self.index += 1
+                tx[end], ty[end] = self._target()
+                self._distance = distance[end] = previous[end] = math.hypot(
+                    tx[end] - xs[end], ty[end] - ys[end]
+                )
+            k = end + 1
+        bearing = [
+            math.atan2(b, a) for a, b in zip((tx - motion.x).tolist(), (ty - motion.y).tolist(), strict=True)
+        ]
+        return wrap_angle(np.array(bearing) - motion.yaw), distance, previous - distance
 
     def state(self) -> dict[str, Any]:
         return {"waypoints": self.waypoints.copy(), "index": self.index, "distance": self._distance}

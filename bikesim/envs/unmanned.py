@@ -15,6 +15,7 @@ from bikesim.envs.defaults import UNMANNED, EnvDefaults
 from bikesim.envs.definition import EnvBuild
 from bikesim.envs.disturbances import Cargo
 from bikesim.envs.observations import UNMANNED_OBSERVATION
+from bikesim.envs.outcome import PLATFORM_OBSERVATION
 from bikesim.envs.scenarios import SCENARIO_ENV_ID, scenario
 from bikesim.mechanism import MECHANISM_PRESETS, MechanismParameters, PlatformServo, rotation_servo
 from bikesim.mechanism.parameters import PROTOTYPE
@@ -143,6 +144,7 @@ class UnmannedBicycleEnv(BicycleEnv):
     """
 
     observation_spec = UNMANNED_OBSERVATION
+    observation_rows = PLATFORM_OBSERVATION  # u, B, u̇, Ḃ of the motion row's platform
     defaults: EnvDefaults = UNMANNED
 
     config_class: type[BicycleEnvConfig] = UnmannedEnvConfig
@@ -249,11 +251,6 @@ class UnmannedBicycleEnv(BicycleEnv):
         assert isinstance(c, UnmannedEnvConfig)
         steer = [model.actuator(names.STEER_MOTOR).id] * (c.lock_steer or c.hands_free)
         return steer + ([model.actuator(COMMAND_ACTUATOR).id] if c.zero_mechanism else [])
-
-    def _extra_observation(self) -> list[float]:
-        assert isinstance(self.sim, UnmannedSimulation)
-        u, _, B, u_rate, _, B_rate = self.sim.platform().tolist()  # the native realization's
-        return [u, B, u_rate, B_rate]
 
 
 class UnmannedBicycleEnvV0(UnmannedBicycleEnv):

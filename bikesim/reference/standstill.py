@@ -10,6 +10,7 @@ y right, z down).  The controllers designed on them are in :mod:`bikesim.control
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -185,6 +186,7 @@ class StandstillTiltModel:
         return A, b
 
 
+@functools.lru_cache(maxsize=32)  # every unmanned env's servo asks for them: its mechanism's
 def platform_inertias(m: MechanismParameters, step: float = 1e-4) -> tuple[tuple[float, float, float], float]:
     """The mechanism's own inertia along each platform coordinate (u [kg], w [kg], B [kg m²]),
     frame held still at the nominal pose: Σ m |∂r/∂q|² + I (∂α/∂q)² over the six bodies (the

@@ -75,26 +75,34 @@ a path to a trained policy's ``.zip``
 
 Batched path
 ------------
-The open-loop policies (``zero``, ``random``, a file) run on :func:`mujoco.rollout` in
-chunks of 8 control steps that stop with the episode (:mod:`bikesim.rollout.batched`).
-Each episode is reset once (``env.reset(seed=seed + i)``), its actions are planned for the
-whole episode (the random policy's in one draw, the same numbers as ``sample()`` step by
-step), and a worker thread rolls its physics from the FULLPHYSICS state and warm start
-that the reset produced, each action repeated over the env's ``frame_skip`` physics steps,
-two chunks ahead of the replay; the chunk's ``MjData`` carries the warm start to the next
-chunk, so the chunks continue bit for bit.  Each control step's state is put back into the
-env's ``MjData`` (``mj_setState``, ``mj_forward``) and the observation, reward, termination
-and info come from the env's own :meth:`~bikesim.envs.bicycle.BicycleEnv.outcome` — the code
-``env.step`` runs, in its order — so the arrays are bit-identical to the stepping loop's
-(``tests/rollout/test_rollout.py`` checks both envs, every task, falls included).  Two
-episodes are in flight at once, in the run's env and a copy made from its spec, each with
-its own worker (``mujoco.rollout`` and ``mj_step`` release the GIL), so the physics of one
-runs while the other is replayed.  MuJoCo's rollout freezes a trajectory at its first
-warning; an episode that shows a frozen or non-finite state, or a warning, before it ends
+The open-loop policies (``zero``, ``random``, a file) run in chunks that stop with the episode
+(:mod:`bikesim.rollout.batched`).  Each episode is reset once (``env.reset(seed=seed + i)``)
+and its actions are planned for the whole episode (the random policy's in one draw, the same
+numbers as ``sample()`` step by step).  Two lanes — the run's env and a copy made from its
+spec — each take the next episode as they finish one, each driven by its own thread; the
+physics releases the GIL, so one lane's physics runs while the other's Python does.
+
+* **Exact mode** (the envs' default): the lane rolls its env's own ``MjData`` in C, 64
+  control steps per call (:meth:`bikesim.sim.Simulation.roll`, ``motion.c``): each step's
+  control, its ``frame_skip`` physics steps and its motion row, exactly as ``env.step``
+  computes them, stopping after a step that falls (so a chunk costs no physics past a fall)
+  or diverges.  The observations, rewards, terminations and info of a whole chunk then come
+  at once from its rows (:meth:`~bikesim.envs.bicycle.BicycleEnv.outcomes`,
+  :mod:`bikesim.envs.outcome`), the task advanced over the chunk as step by step.
+* **Fast mode** (no native rows): the lane rolls the physics on :func:`mujoco.rollout` in
+  chunks of 8 control steps, from the FULLPHYSICS state and warm start the reset produced;
+  each control step's state is put back into the env's ``MjData`` (``mj_setState``,
+  ``mj_forward``) and its outcome computed by :meth:`~bikesim.envs.bicycle.BicycleEnv.outcome`,
+  the code ``env.step`` runs.
+
+Either way the arrays are bit-identical to the stepping loop's (``tests/rollout/test_rollout.py``
+checks both envs, every task, moving targets and falls included, byte for byte).  An episode
+that diverges before it ends (a MuJoCo warning, a non-finite state, a failure of the native
+callback; on ``mujoco.rollout``, which freezes a trajectory at its first warning, a frozen state)
 is run again with the stepping loop (the JSON lists it under ``stepped_episodes``), so a
-divergence is reported exactly as ``env.step`` reports it.  ``batch=False``
-(``--no-batch``) forces the stepping loop for every episode.  Its speed against the
-stepping loop: ``docs/benchmarks.md`` ("Rollouts").
+divergence is reported exactly as ``env.step`` reports it.  ``batch=False`` (``--no-batch``)
+forces the stepping loop for every episode.  Its speed against the stepping loop:
+``docs/benchmarks.md`` ("Rollouts").
 """
 
 from bikesim.rollout.errors import RolloutError, RolloutInputError

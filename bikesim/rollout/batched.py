@@ -1,5 +1,14 @@
-"""The batched path of open-loop rollouts: ``mujoco.rollout`` in chunks that end with the
-episode, each chunk's states put through the env's own outcome.
+"""The batched path of open-loop rollouts: episodes on two lanes — the run's env and a copy of
+it, each driven by its own thread — in chunks that end with the episode, rolled in C with each
+step's motion row and put through the env's outcome a chunk at once (the exact mode), or
+rolled on ``mujoco.rollout`` and its states replayed through ``env.outcome`` one by one (the
+fast mode).  Both release the GIL while they roll, so one lane's physics runs while the
+other's Python does.
+
+Why not ``mujoco.rollout`` in the exact mode too: its states would have to be set back into an
+``MjData`` and forwarded again for each step's row, and its chunks stop only at their ends;
+that path ran at 1.2–1.5× the stepping loop, where the C roll, which computes each row in
+place and stops at a fall, runs at 1.5–2.3× (``docs/benchmarks.md``).
 
 See the package docstring (:mod:`bikesim.rollout`, "Batched path") for what it does and why
 its arrays are bit-identical to the stepping loop's.
@@ -10,29 +19,39 @@ from __future__ import annotations
 import dataclasses
 import os
 import sys
+import threading
 from collections import deque
-from collections.abc import Generator
-from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
-from dataclasses import dataclass
+from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from bikesim.rollout.episodes import RolloutRun, action_bounds, bicycle_env, step_episode, step_limit
+from bikesim.sim.layout import USERDATA
 
 if TYPE_CHECKING:
+    import gymnasium as gym
     import mujoco
 
-FloatArray = NDArray[np.float64]
+    from bikesim.envs.bicycle import BicycleEnv
 
-#: Control steps of a chunk: an episode's physics runs on at most AHEAD chunks past its end
-#: (rolled ahead while it was replayed); a ``mujoco.rollout`` call costs about 3 % of a chunk.
+FloatArray = NDArray[np.float64]
+#: ``userdata``'s status slot: a failure the native callback recorded (singular constraints).
+_STATUS = USERDATA.offsets["status"]
+
+#: Control steps of a chunk on ``mujoco.rollout`` (the fast mode): a chunk past a fall is
+#: rolled to its end; a ``mujoco.rollout`` call costs about 3 % of a chunk.
 CHUNK = 8
-#: Episodes replayed at once (each in its own env, its physics on its own worker thread).
+#: Control steps of a chunk rolled in C: it stops at a fall, so a long chunk costs no physics
+#: past the end; it is long enough that the per-chunk Python is a few percent of the physics.
+NATIVE_CHUNK = 64
+#: Envs whose episodes run at once (each driven by its own thread).
 LANES = 2
-#: Chunks queued beyond the one being replayed.
-AHEAD = 2
+
+
+class _Stopped(Exception):
+    """Another lane failed, or the run was interrupted: this lane stops between chunks."""
 
 
 def _first_bad_step(states: FloatArray, time0: float, frame_skip: int) -> int:
@@ -52,10 +71,11 @@ def _first_bad_step(states: FloatArray, time0: float, frame_skip: int) -> int:
 
 
 class _Physics:
-    """One trajectory's physics on ``mujoco.rollout`` in a worker thread (the rollout releases
+    """One trajectory's physics on ``mujoco.rollout`` in its lane's thread (the rollout releases
     the GIL): its own ``MjData`` carries the warm start from one chunk to the next, so the
     chunks continue bit for bit.  Its arrays are made here to the rollout's layout, so the
-    rollout runs without its checks (``skip_checks``: they cost 8 % of a chunk)."""
+    rollout runs without its checks (``skip_checks``: they cost 8 % of a chunk).  The states
+    are replayed through ``env.outcome`` (:func:`_replayed_episode`)."""
 
     def __init__(self, model: mujoco.MjModel, engine: Any) -> None:
         import mujoco
@@ -67,10 +87,13 @@ class _Physics:
     def start(self, state: FloatArray, warmstart: FloatArray) -> None:
         self.state[0], self.warmstart[0] = state, warmstart
         self.data.warning.number[:] = 0
+        if self.model.nuserdata > _STATUS:
+            self.data.userdata[_STATUS] = 0.0
 
     def chunk(self, control: FloatArray, frame_skip: int) -> tuple[FloatArray, int]:
         """Roll ``control`` (physics steps × nu) on from the last state: the states, and the
-        first control step of the chunk a warning may have touched (``sys.maxsize`` if none)."""
+        first control step of the chunk a warning (or a failure the native callback recorded,
+        of unknown step: 0) may have touched (``sys.maxsize`` if none)."""
         import mujoco
 
         nstep = len(control)
@@ -93,118 +116,110 @@ class _Physics:
         bad = _first_bad_step(states[0], time0, frame_skip)
         if self.data.warning.number.any():  # a warning in the last step shows no frozen state
             bad = min(bad, nstep // frame_skip - 1)
+        if self.model.nuserdata > _STATUS and self.data.userdata[_STATUS]:
+            bad = 0
         self.state[0], self.warmstart[0] = states[0, -1], self.data.qacc_warmstart
         return states[0], bad
 
 
-@dataclass
-class _Lane:
-    """An env that replays one episode at a time, its worker thread and its physics; an
-    episode ends only once its chunks rolled ahead are done or cancelled (:func:`_drain`)."""
-
-    run: RolloutRun
-    pool: ThreadPoolExecutor
-    physics: _Physics
-    episode: Generator[Future[Any], None, bool] | None = None
-    waiting: Future[Any] | None = None
-    index: int = -1
-
-
 def batched_episodes(run: RolloutRun, seeds: list[int]) -> None:
-    """All episodes of an open-loop policy, on :data:`LANES` lanes (the run's env and copies of
-    it made from its spec): each episode reset once in its lane's env, rolled chunk by chunk
-    by the lane's worker and replayed as the chunks come, until it ends."""
+    """All episodes of an open-loop policy, on :data:`LANES` lanes: the run's env and copies of
+    it made from its spec, each lane's thread taking the next episode as it finishes one —
+    reset once, rolled chunk by chunk, its outcome computed as the chunks come.  An episode
+    that diverges is run again with the stepping loop in its lane."""
     import gymnasium as gym
     from mujoco import rollout
 
-    engine = rollout.Rollout(nthread=0)  # each call runs in its (worker) thread
-    order = list(enumerate(seeds))
+    engine = rollout.Rollout(nthread=0)  # each call runs in its (lane's) thread
+    order = deque(enumerate(seeds))
     if run.video is not None:
-        step_episode(run, *order.pop(0))  # its frames are drawn step by step anyway
+        step_episode(run, *order.popleft())  # its frames are drawn step by step anyway
     copies = max(0, min(LANES, len(order), os.cpu_count() or 1) - 1)
-    envs = [run.env] + [gym.make(run.env.spec, render_mode=None) for _ in range(copies)]  # type: ignore[arg-type]
-    lanes = [
-        _Lane(
-            dataclasses.replace(run, env=env, video=None),
-            ThreadPoolExecutor(max_workers=1, thread_name_prefix="bikesim-rollout"),
-            _Physics(bicycle_env(env).sim.model, engine),
-        )
-        for env in envs
-    ]
-    run.nthread = len(lanes)
+    lock, stop = threading.Lock(), threading.Event()
+
+    def next_episode() -> tuple[int, int] | None:
+        with lock:
+            return None if stop.is_set() or not order else order.popleft()
+
+    def drive(env: gym.Env) -> None:
+        lane = dataclasses.replace(run, env=env, video=None)
+        u = bicycle_env(env)
+        physics = None if u.sim.native_rows else _Physics(u.sim.model, engine)
+        try:
+            while (job := next_episode()) is not None:
+                if physics is None:
+                    done = _native_episode(lane, *job, stop)
+                else:
+                    done = _replayed_episode(lane, physics, *job, stop)
+                if not done:  # it diverged before its end: the stepping loop reports it
+                    step_episode(lane, *job)
+        except _Stopped:
+            pass
+        except BaseException:
+            stop.set()
+            raise
+
+    made: list[gym.Env] = []
+    pool = ThreadPoolExecutor(max_workers=1 + copies, thread_name_prefix="bikesim-rollout")
     try:
+        lanes = [pool.submit(drive, run.env)]
+        for _ in range(copies):  # made while the first lane rolls its first episode
+            made.append(gym.make(run.env.spec, render_mode=None))  # type: ignore[arg-type]
+            lanes.append(pool.submit(drive, made[-1]))
+        run.nthread = len(lanes)
         for lane in lanes:
-            _next_episode(lane, order)
-        while any(lane.episode is not None for lane in lanes):
-            waiting = {lane.waiting: lane for lane in lanes if lane.waiting is not None}
-            done, _ = wait(list(waiting), return_when=FIRST_COMPLETED)
-            for future in done:
-                lane = waiting[future]
-                assert lane.episode is not None
-                try:
-                    lane.waiting = lane.episode.send(None)
-                except StopIteration as end:
-                    if not end.value:  # a warning may have touched it: the stepping loop
-                        step_episode(lane.run, lane.index, seeds[lane.index])
-                    _next_episode(lane, order)
+            lane.result()
     finally:
-        for lane in lanes:
-            lane.pool.shutdown(cancel_futures=True)
-            if lane.run.env is not run.env:
-                lane.run.env.close()
+        stop.set()
+        pool.shutdown(wait=True, cancel_futures=True)
+        for env in made:
+            env.close()
         engine.close()
 
 
-def _next_episode(lane: _Lane, order: list[tuple[int, int]]) -> None:
-    """Start the next episode of ``order`` on ``lane`` (or mark the lane done)."""
-    if not order:
-        lane.episode = lane.waiting = None
-        return
-    lane.index, seed = order.pop(0)
-    lane.episode = _episode(lane.run, lane.pool, lane.physics, lane.index, seed)
-    lane.waiting = next(lane.episode)
-
-
-def _episode(
-    run: RolloutRun, pool: ThreadPoolExecutor, physics: _Physics, i: int, seed: int
-) -> Generator[Future[Any], None, bool]:
-    """Episode ``i``: reset once, its actions planned, its physics rolled in chunks and each
-    control step's state put through ``env.outcome`` as ``env.step`` would.  Yields each
-    chunk's future before it takes its result; returns False (row cleared) if the episode
-    reaches a step that a warning may have touched before it ends."""
-    import mujoco
-
+def _start(run: RolloutRun, i: int, seed: int) -> tuple[BicycleEnv, int | None, int, FloatArray, FloatArray]:
+    """Episode ``i``'s reset and plan, recorded: its env, step limit, steps, planned and clipped actions."""
     env, rec = run.env, run.recorder
     u = bicycle_env(env)
-    sim = u.sim
-    m, d = sim.model, sim.data
-    fs = u.frame_skip
-    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
     limit = step_limit(env)
     n = run.steps if limit is None else min(run.steps, limit)
     obs, info = env.reset(seed=seed)
+    plan = run.policy.plan(env, seed, n)
+    low, high = action_bounds(u)
+    rec.clear(i)
+    rec.start(i, obs, info)
+    return u, limit, n, plan, np.clip(plan, low, high)
+
+
+def _finish(run: RolloutRun, i: int, terminated: bool, truncated: bool) -> bool:
+    run.recorder.end(i, terminated, truncated)
+    run.bar.update(run.steps)
+    run.batched.append(i)
+    return True
+
+
+def _replayed_episode(run: RolloutRun, physics: _Physics, i: int, seed: int, stop: threading.Event) -> bool:
+    """Episode ``i`` on ``mujoco.rollout``: reset once, its actions planned, its physics rolled
+    in chunks of :data:`CHUNK` steps and each control step's state put through
+    ``env.outcome`` as ``env.step`` would.  Returns False (row cleared) if the episode reaches
+    a step that a warning may have touched before it ends."""
+    import mujoco
+
+    u, limit, n, plan, clipped = _start(run, i, seed)
+    sim, fs, rec = u.sim, u.frame_skip, run.recorder
+    m, d = sim.model, sim.data
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state0 = np.empty(mujoco.mj_stateSize(m, full))
     mujoco.mj_getState(m, d, state0, full)
     physics.start(state0, d.qacc_warmstart.copy())
-    plan = run.policy.plan(env, seed, n)
-    low, high = action_bounds(u)
-    clipped = np.clip(plan, low, high)
     control = np.repeat(u.control_vector(clipped), fs, axis=0)
-    rec.clear(i)
-    rec.start(i, obs, info)
-    bounds = _chunks(n)
-    # AHEAD chunks queued beyond the one replayed: the worker never waits for the next.
-    pending = deque(pool.submit(physics.chunk, control[b0 * fs : b1 * fs], fs) for b0, b1 in bounds[:AHEAD])
     terminated = truncated = False
-    for c, (k0, k1) in enumerate(bounds):
-        yield pending[0]
-        states, bad = pending.popleft().result()
-        if c + AHEAD < len(bounds):
-            b0, b1 = bounds[c + AHEAD]
-            pending.append(pool.submit(physics.chunk, control[b0 * fs : b1 * fs], fs))
+    for k0, k1 in _chunks(n, CHUNK):
+        if stop.is_set():
+            raise _Stopped
+        states, bad = physics.chunk(control[k0 * fs : k1 * fs], fs)
         for k in range(k0, k1):
             if k - k0 >= bad:
-                yield from _drain(pending)
                 rec.clear(i)
                 return False
             mujoco.mj_setState(m, d, states[(k - k0 + 1) * fs - 1], full)
@@ -214,25 +229,38 @@ def _episode(
             truncated = limit is not None and k + 1 >= limit
             rec.step(i, k, plan[k], obs, reward, info)
             if terminated or truncated:
-                break
-        if terminated or truncated:
-            break
-    yield from _drain(pending)
-    rec.end(i, terminated, truncated)
-    run.bar.update(run.steps)
-    run.batched.append(i)
-    return True
+                return _finish(run, i, terminated, truncated)
+    return _finish(run, i, terminated, truncated)
 
 
-def _chunks(n: int) -> list[tuple[int, int]]:
-    """[k0, k1) control-step ranges of :data:`CHUNK` steps covering n steps."""
-    return [(k, min(n, k + CHUNK)) for k in range(0, n, CHUNK)]
+def _native_episode(run: RolloutRun, i: int, seed: int, stop: threading.Event) -> bool:
+    """Episode ``i`` rolled in C: reset once, its actions planned, its env's own physics and
+    motion rows rolled in chunks of :data:`NATIVE_CHUNK` steps
+    (:meth:`bikesim.sim.Simulation.roll`: each step as ``env.step`` computes it, stopping at a
+    fall or a divergence) and each chunk's rows put through ``env.outcomes`` at once.  Returns
+    False (row cleared) if the episode diverges before it ends."""
+    u, limit, n, plan, clipped = _start(run, i, seed)
+    control = np.ascontiguousarray(u.control_vector(clipped), dtype=np.float64)
+    fall = (u.fall_lean, u.target_speed, u.speed_tolerance)
+    for k0, k1 in _chunks(n, NATIVE_CHUNK):
+        if stop.is_set():
+            raise _Stopped
+        rows, status = u.sim.roll(control[k0:k1], u.frame_skip, fall)
+        done = len(rows)
+        obs, rewards, fallen, info = u.outcomes(rows, clipped[k0 : k0 + done])
+        ends = fallen | (np.arange(k0 + 1, k0 + done + 1) >= (sys.maxsize if limit is None else limit))
+        end = int(np.argmax(ends)) if ends.any() else None
+        if end is None and status:  # diverged before the end (a fall by its row ends it)
+            run.recorder.clear(i)
+            return False
+        count = done if end is None else end + 1
+        run.recorder.steps(i, k0, plan[k0 : k0 + count], obs[:count], rewards[:count], info, count)
+        if end is not None:
+            truncated = limit is not None and k0 + end + 1 >= limit
+            return _finish(run, i, bool(fallen[end]), truncated)
+    return _finish(run, i, False, False)
 
 
-def _drain(pending: deque[Future[Any]]) -> Generator[Future[Any], None, None]:
-    """Cancel the chunks rolled ahead that the episode did not need, and yield those already
-    running: the lane's env (a reset may move its cargo) and physics serve the next episode
-    only once they are done."""
-    for future in pending:
-        if not future.cancel():
-            yield future
+def _chunks(n: int, size: int) -> list[tuple[int, int]]:
+    """[k0, k1) control-step ranges of ``size`` steps covering n steps."""
+    return [(k, min(n, k + size)) for k in range(0, n, size)]

@@ -34,7 +34,9 @@ INFO_UNITS = {
 
 
 class Recorder:
-    """The arrays of N episodes of at most T steps, NaN-padded."""
+    """The arrays of N episodes of at most T steps, NaN-padded.  Episodes may be recorded from
+    several threads at once, each its own rows (the batched rollouts' lanes): an info array is
+    made with ``dict.setdefault``, atomic, so that two threads cannot each make their own."""
 
     def __init__(self, episodes: int, steps: int, obs_dim: int, nu: int) -> None:
         self.N, self.T = episodes, steps
@@ -65,17 +67,44 @@ class Recorder:
         self.observations[i, k + 1] = obs
         self.rewards[i, k] = reward
         self.times[i, k + 1] = info["time"]
-        keys = tuple(info)
+        keys, numbers = tuple(info), self._numbers
         if keys != self._keys:  # a new layout of info (the first step, a diverged step)
-            self._keys, self._numbers = keys, []
-            for key, value in info.items():
-                if isinstance(value, bool | int | float | np.bool_ | np.integer | np.floating):
-                    if key not in self.info:
-                        self.info[key] = np.full((self.N, self.T), np.nan)
-                    self._numbers.append((key, self.info[key]))
-        for key, array in self._numbers:
+            numbers = [
+                (key, self._info_array(key))
+                for key, value in info.items()
+                if isinstance(value, bool | int | float | np.bool_ | np.integer | np.floating)
+            ]
+            self._keys, self._numbers = keys, numbers
+        for key, array in numbers:
             array[i, k] = info[key]  # numbers only (the layout's types are fixed by its env)
         self.lengths[i] = k + 1
+
+    def steps(
+        self,
+        i: int,
+        k0: int,
+        actions: FloatArray,
+        obs: FloatArray,
+        rewards: FloatArray,
+        info: Mapping[str, FloatArray],
+        count: int,
+    ) -> None:
+        """:meth:`step` of ``count`` steps from ``k0`` at once: their actions, observations and
+        rewards (``count`` rows each), and the info entries as arrays of at least ``count``."""
+        k1 = k0 + count
+        self.actions[i, k0:k1] = actions
+        self.observations[i, k0 + 1 : k1 + 1] = obs
+        self.rewards[i, k0:k1] = rewards
+        self.times[i, k0 + 1 : k1 + 1] = info["time"][:count]
+        for key, values in info.items():
+            self._info_array(key)[i, k0:k1] = values[:count]
+        self.lengths[i] = k1
+
+    def _info_array(self, key: str) -> FloatArray:
+        array = self.info.get(key)
+        if array is None:
+            array = self.info.setdefault(key, np.full((self.N, self.T), np.nan))
+        return array
 
     def end(self, i: int, terminated: bool, truncated: bool) -> None:
         self.terminated[i], self.truncated[i] = terminated, truncated

@@ -7,6 +7,8 @@ sources and the JAX twins read, by name.
   :mod:`bikesim.mjx.servo`);
 * :data:`UPRIGHT` — the parameters of the upright start (``upright.c``, written by
   :mod:`bikesim.sim.upright`);
+* :data:`MOTION_SPEC` and :data:`MOTION` — the parameters and the row of the motion a step
+  returns (``motion.c``; the row's Python twin :meth:`bikesim.sim.Simulation.motion_row`);
 * :class:`RowKind` — the kinds of the exact mode's constraint rows (numpy
   :mod:`bikesim.sim.rolling`, C ``callback.c``, JAX :mod:`bikesim.mjx.rolling`);
 * :class:`Status` — the failures the callback records in ``userdata``;
@@ -131,6 +133,46 @@ UPRIGHT = Layout(
 )
 
 
+MOTION_SPEC = Layout(
+    "MS",
+    (
+        ("free_q", 1),  # the free joint's qpos address
+        ("free_v", 1),  # its dof address (linear, then body-frame angular velocity)
+        ("steer_q", 1),  # the steer hinge's qpos address
+        ("steer_v", 1),  # its dof address
+        ("rear_v", 1),  # the rear wheel hinge's dof address
+        ("rear_frame", 1),  # the rear frame body
+        ("rR", 1),  # the rear wheel radius [m]
+        ("frame_contype", 1),  # the contype bit of the frame, fork and rider geoms
+        ("knife_edge", 1),  # where the "bikesim_knife_edge" numeric starts in numeric_data (-1: none)
+        ("servo", 1),  # where the "bikesim_servo" numeric starts: the platform's (-1: no platform)
+    ),
+    "offsets in the motion's parameters",
+)
+
+MOTION = Layout(
+    "MO",
+    (
+        # the rear frame's motion in the Meijaard conventions (bikesim.states.BicycleMotion)
+        ("lean", 1),
+        ("steer", 1),
+        ("lean_rate", 1),
+        ("steer_rate", 1),
+        ("speed", 1),
+        ("yaw", 1),
+        ("yaw_rate", 1),
+        ("x", 1),
+        ("y", 1),
+        ("time", 1),  # [s]
+        ("slip", 2),  # per tyre: horizontal slip speed at its contact [m/s]
+        ("energy", 1),  # kinetic + potential [J]
+        ("on_ground", 1),  # 1.0 while a frame, fork, rider or mechanism geom touches the floor
+        ("platform", 6),  # the platform pose (u, w, B) and its rates (unmanned bicycle; else 0)
+    ),
+    "offsets in the motion row a step returns",
+)
+
+
 class RowKind(IntEnum):
     """A constraint row of the exact mode: a wheel's two tangent (nonholonomic) rows and its
     normal row, a loop closure's three rows, a joint at its lower or upper limit."""
@@ -167,7 +209,7 @@ HEADER_NAME = "bikesim_layout.h"
 
 
 def _body() -> str:
-    parts = [layout.c_enum() for layout in (USERDATA, SERVO, UPRIGHT)]
+    parts = [layout.c_enum() for layout in (USERDATA, SERVO, UPRIGHT, MOTION_SPEC, MOTION)]
     parts.append(
         "/* constraint row kinds */\nenum { "
         + ", ".join(f"ROW_{kind.name} = {kind.value}" for kind in RowKind)

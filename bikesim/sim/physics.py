@@ -40,7 +40,7 @@ class SimulationDiverged(RuntimeError):
     """The simulation produced a non-finite state or MuJoCo raised a warning."""
 
 
-def _raise_if_diverged(data: mujoco.MjData) -> None:
+def raise_if_diverged(data: mujoco.MjData) -> None:
     """Raise :class:`SimulationDiverged` if MuJoCo has raised a warning or the state is not
     finite (called when the fast check of :meth:`Physics.step` fails)."""
     counts = data.warning.number
@@ -111,7 +111,7 @@ class Physics:
         q, v = self._qpos, self._qvel
         # any() of a 7-list: ~0.2 µs against ndarray.any()'s ~2 µs, on every step
         if any(self._warnings.tolist()) or not math.isfinite(q @ q + v @ v):
-            _raise_if_diverged(self.data)
+            raise_if_diverged(self.data)
 
     def forward(self) -> None:
         """Recompute the derived quantities of the current state (the trajectory is unchanged)."""

@@ -30,7 +30,8 @@ from bikesim.parameters import BENCHMARK, WhippleParameters
 from bikesim.sim.exact import CompiledScene, ExactSetup, compile_scene
 from bikesim.sim.modes import DEFAULT_MODE, check_mode
 from bikesim.sim.native import ENGAGED, SLIP, STATUS, install_native_callback
-from bikesim.sim.physics import Physics, SimulationDiverged
+from bikesim.sim.physics import Physics, SimulationDiverged, raise_if_diverged
+from bikesim.sim.rows import CHECK, FORWARD, NativeRows
 from bikesim.sim.sampling import sample_run
 from bikesim.sim.upright import UprightPlacer
 from bikesim.states import BicycleMotion, UprightState
@@ -130,6 +131,11 @@ class Simulation(Physics):
         if self._native:
             install_native_callback()
         self._userdata, self._energy = self.data.userdata, self.data.energy
+        self._rows = (
+            NativeRows(m, self.data, self.params.rR, self._servo is not None)
+            if self.mode == "exact"
+            else None
+        )
         self.forward()
 
     def step(self, nstep: int = 1) -> None:
@@ -141,9 +147,80 @@ class Simulation(Physics):
         """
         super().step(nstep)
         if self._native and self._userdata[0]:
-            status, when = int(self.data.userdata[0]), float(self.data.userdata[1])
-            reason = STATUS.get(status, f"native status {status}")
-            raise SimulationDiverged(f"simulation diverged at t = {when:.6g} s ({reason})")
+            self._raise_native_status()
+
+    def _raise_native_status(self) -> None:
+        status, when = int(self.data.userdata[0]), float(self.data.userdata[1])
+        reason = STATUS.get(status, f"native status {status}")
+        raise SimulationDiverged(f"simulation diverged at t = {when:.6g} s ({reason})")
+
+    # -- what an environment step reads ---------------------------------------------------
+
+    @property
+    def native_rows(self) -> bool:
+        """Whether :meth:`motion_row` is computed in C (``motion.c``; the exact mode), and
+        :meth:`roll` is there (the batched rollouts)."""
+        return self._rows is not None
+
+    def motion_row(self) -> list[float]:
+        """What an environment step reads of the current state, one row laid out as
+        :data:`bikesim.sim.layout.MOTION`: :meth:`motion`, the time, :meth:`slip_speeds`,
+        :meth:`energy`, :meth:`frame_on_ground` (1.0 or 0.0) and the platform pose and rates
+        (the unmanned bicycle; zeros here).  In C in the exact mode (:mod:`bikesim.sim.rows`,
+        equal to :meth:`motion_row_python` bit for bit), else in Python."""
+        if self._rows is None:
+            return self.motion_row_python()
+        self._rows.row(0, FORWARD if self._stale else 0)  # what it reads, not a whole forward
+        return self._rows.out.tolist()
+
+    def motion_row_python(self) -> list[float]:
+        """:meth:`motion_row` from the Python accessors (the definition of ``motion.c``)."""
+        motion = self.motion()
+        rear, front = self.slip_speeds().tolist()
+        return [
+            *motion,
+            self.time,
+            rear,
+            front,
+            self.energy(),
+            float(self.frame_on_ground()),
+            *self._platform_row(),
+        ]
+
+    def _platform_row(self) -> list[float]:
+        """The platform slots of the motion row (zeros: no mechanism)."""
+        return [0.0] * 6
+
+    def roll(
+        self, control: FloatArray, frame_skip: int, fall: tuple[float, float, float]
+    ) -> tuple[FloatArray, int]:
+        """Roll control steps natively (the exact mode; ``bikesim_roll`` of ``motion.c``): for
+        each row of ``control`` (``data.ctrl`` of a step), ``frame_skip`` timesteps and the
+        state's :meth:`motion_row`, as :meth:`advance` does step by step.  Stops after a step
+        that diverged (no row) or fell by its row — |lean| beyond ``fall[0]`` [rad], a frame
+        geom on the floor, the speed more than ``fall[2]`` from ``fall[1]`` [m/s].  Returns
+        the rows (steps × :data:`~bikesim.sim.layout.MOTION`) and a status: 0, 1 (a MuJoCo
+        warning or a non-finite state), 2 (a failure the native callback recorded) or 3 (fell).
+        Releases the GIL while it runs."""
+        if self._rows is None or not self.native_rows:
+            raise RuntimeError("roll: this simulation's motion rows are not computed natively (native_rows)")
+        self._stale = True
+        return self._rows.roll(control, frame_skip, fall)
+
+    def advance(self, nstep: int) -> list[float]:
+        """:meth:`step` ``nstep`` timesteps, then :meth:`motion_row` of the new state — in the
+        exact mode the steps, the divergence checks and the row in one C call.
+        Raises :class:`~bikesim.sim.physics.SimulationDiverged` as :meth:`step` does."""
+        if self._rows is None or nstep > 100:  # long runs: interruptible slices
+            self.step(nstep)
+            return self.motion_row()
+        self._stale = True  # the row's computation is not a whole forward
+        status = self._rows.row(nstep, CHECK | FORWARD)
+        if status == 1:
+            raise_if_diverged(self.data)
+        if status:
+            self._raise_native_status()
+        return self._rows.out.tolist()
 
     def wheels_engaged(self) -> tuple[bool, bool]:
         """Exact mode: whether the (rear, front) wheel's rolling constraints act (a wheel

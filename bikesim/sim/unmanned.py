@@ -51,7 +51,7 @@ from bikesim.model.unmanned import (
 )
 from bikesim.parameters import CRESCENDO, WhippleParameters
 from bikesim.sim.exact import SERVO_NUMERIC, CompiledScene, ExactSetup, compile_scene
-from bikesim.sim.layout import SERVO
+from bikesim.sim.layout import MOTION, SERVO
 from bikesim.sim.modes import DEFAULT_MODE
 from bikesim.sim.native import PLATFORM
 from bikesim.sim.simulation import Simulation
@@ -174,6 +174,27 @@ class UnmannedSimulation(Simulation):
             return self.data.userdata[PLATFORM].copy()
         pose, rates, _ = platform_state(self.mechanism, self.joints.positions(), self.joints.rates())
         return np.array([pose.u, pose.w, pose.B, *rates])
+
+    def _platform_row(self) -> list[float]:
+        return [float(x) for x in self.platform().tolist()]
+
+    @property
+    def native_rows(self) -> bool:
+        """The motion rows are computed in C only with the servo, whose realization holds the
+        platform's pose (raw efforts: the platform from :meth:`platform` in Python)."""
+        return self.servo is not None and super().native_rows
+
+    def motion_row(self) -> list[float]:
+        row = super().motion_row()
+        if self.servo is None:  # the C row has no platform without the servo's realization
+            row[MOTION.slice("platform")] = self._platform_row()
+        return row
+
+    def advance(self, nstep: int) -> list[float]:
+        row = super().advance(nstep)
+        if self.servo is None:
+            row[MOTION.slice("platform")] = self._platform_row()
+        return row
 
     def place_cargo(self, offset: float) -> None:
         """Move the cargo (built with ``cargo=``) to ``offset`` [m] to the right of the frame's

@@ -94,6 +94,34 @@ def physics_step_seconds(env: Any, nstep: int) -> float:
     return (time.perf_counter() - start) / nstep
 
 
+def paired_overhead(env: Any, seconds: float, block: int = 20, seed: int = 0) -> float:
+    """Env overhead with the machine's speed held alike for both sides: blocks of ``block``
+    zero-action env steps, each followed by the same physics stepped raw (``block`` ×
+    frame_skip ``mj_step`` in one call, from a copy of the state the block began at); the
+    env's time over the raw time, summed over the blocks (a block with a reset is left out)."""
+    m, d0 = model_and_data(env)
+    d, fs = mujoco.MjData(m), frame_skip(env)
+    action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    env.reset(seed=seed)
+    clock = time.perf_counter
+    env_time = raw_time = 0.0
+    start = clock()
+    while clock() - start < seconds or raw_time == 0.0:
+        mujoco.mj_copyData(d, m, d0)
+        t0, done = clock(), False
+        for _ in range(block):
+            _, _, terminated, truncated, _ = env.step(action)
+            done = done or terminated or truncated
+            if terminated or truncated:
+                env.reset()
+        t1 = clock()
+        mujoco.mj_step(m, d, block * fs)
+        t2 = clock()
+        if not done:
+            env_time, raw_time = env_time + (t1 - t0), raw_time + (t2 - t1)
+    return env_time / raw_time
+
+
 @dataclass(frozen=True)
 class EnvSpeed:
     """An environment's speed: per env step and per simulated second."""
@@ -109,6 +137,9 @@ class EnvSpeed:
     dt: float
     """Simulated seconds per env step."""
     frame_skip: int
+    overheads: Spread
+    """Env overhead of each round (:func:`paired_overhead`: env steps and the same physics
+    stepped raw, in alternating blocks, since the machine's speed drifts within seconds)."""
 
     @property
     def sim_seconds_per_wall_second(self) -> Spread:
@@ -126,8 +157,9 @@ class EnvSpeed:
     @property
     def overhead(self) -> float:
         """Env step time (resets excluded) over frame_skip × raw ``mj_step`` time of the same
-        model and state (1: no cost beyond the physics)."""
-        return self.stepping.median / (self.frame_skip * self.physics_step.median)
+        model and state (1: no cost beyond the physics): the median of the rounds'
+        :func:`paired_overhead`."""
+        return self.overheads.median
 
     @property
     def cpu_seconds_per_sim_second(self) -> float:
@@ -143,6 +175,8 @@ class EnvSpeed:
             "physics_steps_per_s": self.physics_steps_per_second,
             "cpu_s_per_sim_s": self.cpu_seconds_per_sim_second,
             "env_overhead": self.overhead,
+            "env_overhead_min": self.overheads.min,
+            "env_overhead_max": self.overheads.max,
             "control_period_ms": self.dt * 1e3,
             "frame_skip": self.frame_skip,
         }
@@ -154,12 +188,14 @@ def measure_envs(
     """:class:`EnvSpeed` of every env, each round measuring them all in turn (interleaved)."""
     times: dict[str, list[StepTimes]] = {k: [] for k in envs}
     raw: dict[str, list[float]] = {k: [] for k in envs}
+    overheads: dict[str, list[float]] = {k: [] for k in envs}
     for r in range(rounds):
         for name, env in envs.items():
             measured = env_step_seconds(env, seconds)
             times[name].append(measured)
             nstep = max(200, round(0.2 * seconds / measured.stepping) * frame_skip(env))
             raw[name].append(physics_step_seconds(env, nstep))
+            overheads[name].append(paired_overhead(env, seconds))
         if progress is not None:
             progress(f"round {r + 1}/{rounds}")
     return {
@@ -170,6 +206,7 @@ def measure_envs(
             Spread.of(raw[name]),
             control_period(env),
             frame_skip(env),
+            Spread.of(overheads[name]),
         )
         for name, env in envs.items()
     }

@@ -9,7 +9,7 @@ termination or truncation, as a training loop does.  Each round measures every e
 once in turn (interleaved); the tables give the median of the rounds with min–max.  Per
 environment: simulated seconds per wall second, env steps/s, raw ``mj_step`` steps/s of the
 same model and state, CPU seconds per simulated second, the env overhead (env step time,
-resets excluded, over frame skip × raw ``mj_step`` time), and — beside the speed — the
+resets excluded, over frame skip × raw ``mj_step`` time, in alternating blocks), and — beside the speed — the
 accuracy at that setting: the lean error against the analytic reference (bikesim), none
 for gymnasium's (no reference).  Parallel rows (``mujoco.rollout`` on several threads, a
 gymnasium ``AsyncVectorEnv``) are measured only when at least two cores are idle; the idle
@@ -379,7 +379,10 @@ def markdown(r: dict[str, Any]) -> str:
         "## Per step",
         "",
         "Env overhead = env step time (resets excluded) / (frame skip × raw `mj_step` time of the same "
-        "model from the same state); 1 would be no cost beyond the physics.  CPU time is this process's.",
+        "model from the same state), measured in alternating blocks of 20 env steps and the same "
+        "physics stepped raw in one call (`bikesim.validation.speed.paired_overhead`: the machine's "
+        "speed drifts within seconds); the median of the rounds (min–max); 1 would be no cost beyond "
+        "the physics.  CPU time is this process's.",
         "",
         "| env | timestep [ms] | frame skip | control period [ms] | env steps/s | physics steps/s | "
         "CPU s / sim s | env overhead |",
@@ -389,7 +392,8 @@ def markdown(r: dict[str, Any]) -> str:
         lines.append(
             f"| {row['env']} | {row['timestep_ms']:g} | {row['frame_skip']} | {row['control_period_ms']:g} | "
             f"{row['env_steps_per_s']:,.0f} | {row['physics_steps_per_s']:,.0f} | "
-            f"{row['cpu_s_per_sim_s']:.4f} | {row['env_overhead']:.2f} |"
+            f"{row['cpu_s_per_sim_s']:.4f} | {row['env_overhead']:.2f} "
+            f"({row['env_overhead_min']:.2f}–{row['env_overhead_max']:.2f}) |"
         )
     lines += ["", "## Parallel", ""]
     par = r["parallel"]
@@ -468,6 +472,22 @@ def around_markdown(r: dict[str, Any]) -> list[str]:
             f"{row['batched']:,.0f} ({row['batched_min']:,.0f}–{row['batched_max']:,.0f}) | "
             f"{row['ratio']:.2f} |"
         )
+    raw = {
+        row["env"]: row["two"] for row in r["parallel"]["rows"] if row["kind"].startswith("mujoco.rollout")
+    }
+    periods = {row["env"]: row["control_period_ms"] for row in r["rows"]}
+    beside = [
+        f"{row['case']} {row['batched'] / (1e3 * raw[env] / periods[env]):.2f}×"
+        for row in r["rollouts"]
+        for env in [row["case"].rsplit(" ", 1)[0]]
+        if env in raw and env in periods
+    ]
+    if beside:
+        lines += [
+            "",
+            "Against raw `mujoco.rollout` of the same model on two threads (the Parallel table: env "
+            "steps per second, no outcome, no resets): " + ", ".join(beside) + ".",
+        ]
     lines += [
         "",
         "## The reference",

@@ -25,8 +25,9 @@ from bikesim.rollout import RolloutInputError, run_rollouts, write_rollouts
 from bikesim.rollout import batched as batched_module
 from bikesim.rollout import files as files_module
 from bikesim.rollout import video as video_module
-from bikesim.rollout.batched import CHUNK
+from bikesim.rollout.batched import NATIVE_CHUNK
 from bikesim.rollout.policies import RolloutPolicy
+from bikesim.sim import Simulation
 
 OBS_DIM = len(OBSERVATION)
 NU = 2
@@ -52,10 +53,11 @@ def load(path: Path) -> dict[str, np.ndarray]:
 
 
 def assert_same_arrays(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> None:
-    assert sorted(a) == sorted(b)
+    """Every array the same, in the same order, bit for bit (signs of zeros and NaNs too)."""
+    assert list(a) == list(b)
     for key in a:
-        assert a[key].dtype == b[key].dtype, key
-        assert np.array_equal(a[key], b[key], equal_nan=True), key
+        assert a[key].dtype == b[key].dtype and a[key].shape == b[key].shape, key
+        assert a[key].tobytes() == b[key].tobytes(), key
 
 
 def leftovers(directory: Path) -> list[str]:
@@ -306,7 +308,32 @@ def test_batched_equals_stepping_with_random_actions(env_id: str, task: str) -> 
     )
     batched, stepped = run_rollouts(**args, seed=3), run_rollouts(**args, seed=3, batch=False)
     assert batched.metadata["batched_episodes"] == [0, 1, 2, 3, 4]
-    assert batched.arrays["terminated"].any() and (batched.arrays["lengths"] > 2 * CHUNK).any()
+    assert batched.arrays["terminated"].any() and (batched.arrays["lengths"] > NATIVE_CHUNK).any()
+    assert_same_arrays(batched.arrays, stepped.arrays)
+
+
+@pytest.mark.parametrize("env_id", ["bikesim/Bicycle-v0", "bikesim/UnmannedBicycle-v1"])
+@pytest.mark.parametrize(
+    ("task", "options"),
+    [
+        ("heading", {"period": 0.1}),  # changes inside chunks, several per chunk
+        ("heading", {"period": 0.02}),  # one every control step
+        ("path", {"spacing": 0.1, "reach": 1.0, "count": 40}),  # a waypoint reached every step, then the last
+        ("path", {"spacing": 3.0, "reach": 0.9, "max_turn": 0.0}),  # reached now and then, on the way
+    ],
+)
+def test_batched_equals_stepping_as_the_targets_move(
+    env_id: str, task: str, options: dict[str, float]
+) -> None:
+    """The batched path advances a chunk's task at once: its heading changes and waypoints,
+    wherever they fall in a chunk, give the stepping loop's arrays bit for bit."""
+    kwargs = {"task": task, "task_options": options}
+    args: dict[str, Any] = dict(env_id=env_id, env_kwargs=kwargs, policy="zero", episodes=2, steps=150)
+    batched, stepped = run_rollouts(**args, seed=4), run_rollouts(**args, seed=4, batch=False)
+    assert batched.metadata["batched_episodes"] == [0, 1]
+    heading, distance = batched.arrays["observations"][:, :, 7], batched.arrays["observations"][:, :, 8]
+    moves = np.count_nonzero(np.abs(np.diff(heading)) > 0.05) + np.count_nonzero(np.diff(distance) > 0.05)
+    assert moves >= 4  # the targets did move
     assert_same_arrays(batched.arrays, stepped.arrays)
 
 
@@ -349,10 +376,21 @@ def test_first_bad_step_marks_frozen_and_reset_states() -> None:
     assert batched_module._first_bad_step(nan, 0.0, fs) == 0
 
 
-def test_episode_with_a_warning_is_stepped(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A rolled-out episode that may hold a MuJoCo warning is run again with env.step."""
-    monkeypatch.setattr(batched_module, "_first_bad_step", lambda states, time0, fs: 3)
-    args: dict[str, Any] = dict(policy="zero", episodes=2, steps=10, seed=2)
+@pytest.mark.parametrize("mode", ["fast", "exact"])
+def test_episode_with_a_warning_is_stepped(monkeypatch: pytest.MonkeyPatch, mode: str) -> None:
+    """A rolled-out episode that may hold a MuJoCo warning (fast mode: mujoco.rollout) or that
+    diverged (exact mode: rolled in C) is run again with env.step."""
+    if mode == "fast":
+        monkeypatch.setattr(batched_module, "_first_bad_step", lambda states, time0, fs: 3)
+    else:
+        original = Simulation.roll
+
+        def diverging(self: Simulation, *args: Any) -> tuple[np.ndarray, int]:
+            rows, _ = original(self, *args)
+            return rows[:3], 1  # a MuJoCo warning in the fourth step
+
+        monkeypatch.setattr(Simulation, "roll", diverging)
+    args: dict[str, Any] = dict(env_kwargs={"mode": mode}, policy="zero", episodes=2, steps=10, seed=2)
     result = run_rollouts(**args)
     assert result.metadata["stepped_episodes"] == [0, 1] and result.metadata["batched_episodes"] == []
     assert_same_arrays(result.arrays, run_rollouts(**args, batch=False).arrays)
@@ -378,8 +416,8 @@ def _failing_after(monkeypatch: pytest.MonkeyPatch, target: Any, name: str, call
 def test_failure_leaves_no_partial_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, batch: bool
 ) -> None:
-    if batch:
-        _failing_after(monkeypatch, BicycleEnv, "outcome", 15)
+    if batch:  # each chunk's outcome at once: the second episode's fails
+        _failing_after(monkeypatch, BicycleEnv, "outcomes", 1)
     else:
         _failing_after(monkeypatch, BicycleEnv, "step", 15)
     out = tmp_path / "run.npz"

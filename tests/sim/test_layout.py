@@ -18,7 +18,7 @@ from bikesim.sim.native import build
 NATIVE = Path(build.__file__).resolve().parent
 SOURCES = {path.name: path.read_text() for path in build.SOURCES}
 #: The C names that come from the generated header.
-GENERATED = re.compile(r"\b(?:UD|SV|UP)_[A-Z0-9_]+\b|\bROW_[A-Z_]+\b|\bSTATUS_[A-Z_]+\b|\bEMPTY_ROW\b")
+GENERATED = re.compile(r"\b(?:UD|SV|UP|MS|MO)_[A-Z0-9_]+\b|\bROW_[A-Z_]+\b|\bSTATUS_[A-Z_]+\b|\bEMPTY_ROW\b")
 
 needs_cc = pytest.mark.skipif(
     shutil.which("cc") is None and shutil.which("gcc") is None, reason="no C compiler"
@@ -29,8 +29,8 @@ needs_cc = pytest.mark.skipif(
 def test_the_c_sources_define_no_layout_of_their_own(name: str) -> None:
     source = SOURCES[name]
     assert f'#include "{layout.HEADER_NAME}"' in source
-    defined = re.findall(r"^\s*((?:UD|SV|UP|ROW|STATUS)_[A-Z0-9_]+)\s*=", source, flags=re.M)
-    defined += re.findall(r"#define\s+(EMPTY_ROW|UD_\w+|SV_\w+|UP_\w+)", source)
+    defined = re.findall(r"^\s*((?:UD|SV|UP|MS|MO|ROW|STATUS)_[A-Z0-9_]+)\s*=", source, flags=re.M)
+    defined += re.findall(r"#define\s+(EMPTY_ROW|UD_\w+|SV_\w+|UP_\w+|MS_\w+|MO_\w+)", source)
     assert defined == []
 
 
@@ -43,7 +43,7 @@ def test_every_layout_name_the_c_code_reads_is_in_the_generated_header() -> None
 
 def test_the_header_states_the_python_layouts() -> None:
     header = layout.c_header()
-    for table in (layout.USERDATA, layout.SERVO, layout.UPRIGHT):
+    for table in (layout.USERDATA, layout.SERVO, layout.UPRIGHT, layout.MOTION_SPEC, layout.MOTION):
         enum = {
             name.lower(): int(value)
             for name, value in re.findall(rf"\b{table.prefix}_([A-Z0-9_]+) = (\d+)", header)

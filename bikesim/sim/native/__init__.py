@@ -1,6 +1,7 @@
 """bikesim's native code: its C sources (``callback.c``: the exact mode's constraints and the
-unmanned bicycle's mechanism servo; ``upright.c``: the upright start of a reset) and the code
-that compiles, caches, loads and installs them (:mod:`.build`)."""
+unmanned bicycle's mechanism servo; ``upright.c``: the upright start of a reset; ``motion.c``:
+the motion row of a step) and the code that compiles, caches, loads and installs them
+(:mod:`.build`)."""
 
 from bikesim.sim.native.build import (
     ENGAGED,
@@ -14,6 +15,7 @@ from bikesim.sim.native.build import (
     knife_edge_size,
     limited_joints,
     native_callback,
+    native_motion,
     native_upright,
 )
 
@@ -29,5 +31,6 @@ __all__ = [
     "knife_edge_size",
     "limited_joints",
     "native_callback",
+    "native_motion",
     "native_upright",
 ]

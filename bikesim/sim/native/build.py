@@ -37,9 +37,10 @@ from bikesim.sim.layout import USERDATA as USERDATA_LAYOUT
 from bikesim.sim.rolling import ENGAGE_HEIGHT, FLAT, KnifeEdgeConstraints
 
 SOURCE = Path(__file__).resolve().parent / "callback.c"
-#: The sources compiled into the one library: the callback, and the upright start of every
-#: reset (``upright.c``; :mod:`bikesim.sim.upright`).
-SOURCES = (SOURCE, SOURCE.with_name("upright.c"))
+#: The sources compiled into the one library: the callback, the upright start of every
+#: reset (``upright.c``; :mod:`bikesim.sim.upright`) and the motion row of every step
+#: (``motion.c``; :meth:`bikesim.sim.Simulation.motion_row`).
+SOURCES = (SOURCE, SOURCE.with_name("upright.c"), SOURCE.with_name("motion.c"))
 CALLBACK = "bikesim_control"
 #: Slots of ``mjData.userdata`` the callback needs (:data:`~bikesim.sim.layout.USERDATA`).
 USERDATA = USERDATA_LAYOUT.size
@@ -237,6 +238,18 @@ def native_upright() -> tuple[Any, Any]:
     pose.argtypes, pose.restype = [pointer] * 4, ctypes.c_int
     velocity.argtypes, velocity.restype = [pointer] * 6, ctypes.c_int
     return pose, velocity
+
+
+@cache
+def native_motion() -> tuple[Any, Any]:
+    """The C functions of the motion row, ``bikesim_motion`` and ``bikesim_roll``
+    (``motion.c``), typed for pointer arguments."""
+    one, roll = _function("bikesim_motion"), _function("bikesim_roll")
+    pointer, number = ctypes.c_void_p, ctypes.c_int
+    one.argtypes, one.restype = [pointer] * 4 + [number, number], number
+    roll.argtypes = [pointer] * 4 + [number, number, number, pointer, pointer, pointer]
+    roll.restype = number
+    return one, roll
 
 
 def install_native_callback() -> None:

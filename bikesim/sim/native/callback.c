@@ -114,15 +114,12 @@ static int solve3(mjtNum S[9], mjtNum x[3], const mjtNum r[3]) {
   return 1;
 }
 
-static void mechanism_servo(const mjModel* m, mjData* d, const mjtNum* prm) {
-  if (!step_start(m, d)) return;
-  const int cmd = (int)prm[SV_COMMAND_ACTUATOR];
-  const mjtNum *act = prm + SV_ACTUATORS, *qadr = prm + SV_QPOSADR, *dadr = prm + SV_DOFADR;
+/* The platform pose (u, w, B) and its rates from the mechanism's joint state, into pose[6],
+ * and the velocity Jacobian into J (4x3); 0 at a singular pose.  The servo's first part, and
+ * what the motion row (motion.c) reports of the platform. */
+int bikesim_platform(const mjData* d, const mjtNum* prm, mjtNum pose[6], mjtNum J[12]) {
+  const mjtNum *qadr = prm + SV_QPOSADR, *dadr = prm + SV_DOFADR;
   mjtNum psi0 = prm[SV_PSI0], b = prm[SV_B], a = prm[SV_A], L = prm[SV_L], h0 = prm[SV_H0];
-  const mjtNum* lim = prm + SV_LIMITS;
-  const mjtNum *stiff = prm + SV_STIFFNESS, *damp = prm + SV_DAMPING, *hold = prm + SV_HOLD;
-  const mjtNum *target = prm + SV_COMMAND_TARGET, *force = prm + SV_COMMAND_FORCE;
-  mjtNum weight = prm[SV_WEIGHT];
   mjtNum q[4], qd[4];
   for (int j = 0; j < 4; j++) {
     q[j] = d->qpos[(int)qadr[j]] + (j < 2 ? psi0 : 0.0);
@@ -137,16 +134,13 @@ static void mechanism_servo(const mjModel* m, mjData* d, const mjtNum* prm) {
   /* Velocity Jacobian J (4x3) = d(psi1, psi2, delta1, delta2)/d(u, w, B) at the pose
    * (bikesim.mechanism.kinematics.velocity_jacobian). */
   mjtNum c = cos(B), s = sin(B), e[2] = {c, -s}, de[2] = {-s, -c};
-  mjtNum centre[2] = {u, h0 + w}, J[12];
+  mjtNum centre[2] = {u, h0 + w};
   for (int i = 0; i < 2; i++) {
     mjtNum sign = i == 0 ? -1.0 : 1.0; /* P1 = centre - (a/2) e, P2 = centre + (a/2) e */
     mjtNum P[2] = {centre[0] + sign * 0.5 * a * e[0], centre[1] + sign * 0.5 * a * e[1]};
     mjtNum dv[2] = {P[0] - (i == 0 ? -b / 2 : b / 2), P[1]};
     mjtNum len = sqrt(dv[0] * dv[0] + dv[1] * dv[1]), turn = i == 0 ? 1.0 : -1.0;
-    if (!(len > mjMINVAL)) { /* a leg of zero length (or a non-finite pose): no Jacobian */
-      fail(m, d, STATUS_SINGULAR_MECHANISM);
-      return;
-    }
+    if (!(len > mjMINVAL)) return 0; /* a leg of zero length (or a non-finite pose): no Jacobian */
     mjtNum tang[2] = {-dv[1] / (len * len) * turn, dv[0] / (len * len) * turn};
     mjtNum rad[2] = {dv[0] / len, dv[1] / len};
     mjtNum dPB[2] = {sign * 0.5 * a * de[0], sign * 0.5 * a * de[1]};
@@ -162,18 +156,31 @@ static void mechanism_servo(const mjModel* m, mjData* d, const mjtNum* prm) {
   mjtNum JtJ[9], Jtq[3], pdot[3];
   mju_mulMatTMat(JtJ, J, J, 4, 3, 3);
   mju_mulMatTVec(Jtq, J, qd, 4, 3);
+  if (!solve3(JtJ, pdot, Jtq)) return 0;
+  pose[0] = u, pose[1] = w, pose[2] = B, pose[3] = pdot[0], pose[4] = pdot[1], pose[5] = pdot[2];
+  return 1;
+}
+
+static void mechanism_servo(const mjModel* m, mjData* d, const mjtNum* prm) {
+  if (!step_start(m, d)) return;
+  const int cmd = (int)prm[SV_COMMAND_ACTUATOR];
+  const mjtNum* act = prm + SV_ACTUATORS;
+  const mjtNum* lim = prm + SV_LIMITS;
+  const mjtNum *stiff = prm + SV_STIFFNESS, *damp = prm + SV_DAMPING, *hold = prm + SV_HOLD;
+  const mjtNum *target = prm + SV_COMMAND_TARGET, *force = prm + SV_COMMAND_FORCE;
+  mjtNum weight = prm[SV_WEIGHT];
+  mjtNum* pose = d->userdata + UD_PLATFORM;
+  mjtNum J[12];
+  if (!bikesim_platform(d, prm, pose, J)) {
+    fail(m, d, STATUS_SINGULAR_MECHANISM);
+    return;
+  }
   /* Minimum-norm limit-weighted efforts for the wrench: efforts = W^2 J S^-1 wrench with
    * S = J' W^2 J, W = diag(limits) (bikesim.mechanism.kinematics.min_norm_efforts). */
   mjtNum S[9] = {0};
   for (int r = 0; r < 3; r++)
     for (int k = 0; k < 3; k++)
       for (int j = 0; j < 4; j++) S[3 * r + k] += J[3 * j + r] * lim[j] * lim[j] * J[3 * j + k];
-  if (!solve3(JtJ, pdot, Jtq)) {
-    fail(m, d, STATUS_SINGULAR_MECHANISM);
-    return;
-  }
-  mjtNum* pose = d->userdata + UD_PLATFORM;
-  pose[0] = u, pose[1] = w, pose[2] = B, pose[3] = pdot[0], pose[4] = pdot[1], pose[5] = pdot[2];
   mjtNum command = d->ctrl[cmd]; /* clipped to the command actuator's range, as MuJoCo clips */
   if (m->actuator_ctrllimited[cmd]) {
     const mjtNum* range = m->actuator_ctrlrange + 2 * cmd;
@@ -206,6 +213,24 @@ static void mechanism_servo(const mjModel* m, mjData* d, const mjtNum* prm) {
 /* ---------------------------------------------------------------------------------------- */
 /* The exact mode's constraints.                                                            */
 
+/* A wheel's lowest rim point p and the unit u from its centre to it (the axle a, the body's y
+ * axis: u = unit(-n + (n.a) a)); returns |-n + (n.a) a|, and computes p and u only where that
+ * is at least `flat` (a wheel lying flat has no lowest point to roll on).  The rolling rows'
+ * first part, and what the motion row (motion.c) measures the slip at. */
+mjtNum bikesim_rim_point(const mjData* d, int body, mjtNum radius, mjtNum flat, mjtNum p[3], mjtNum u[3]) {
+  const mjtNum* c = d->xpos + 3 * body;
+  const mjtNum* R = d->xmat + 9 * body;
+  mjtNum a[3] = {R[1], R[4], R[7]}; /* body y axis = axle */
+  mjtNum down[3] = {a[2] * a[0], a[2] * a[1], a[2] * a[2] - 1.0};
+  mjtNum norm = mju_norm3(down);
+  if (norm < flat) return norm;
+  for (int k = 0; k < 3; k++) {
+    u[k] = down[k] / norm;
+    p[k] = c[k] + radius * u[k];
+  }
+  return norm;
+}
+
 /* Rows, bias and residuals of the rolling constraints of every wheel; flatness[i] is
  * |-n + (n.a) a| (zero for a wheel lying flat, when its rows are not computed). */
 static void wheel_rows(const mjModel* m, mjData* d, const mjtNum* prm, mjtNum* J, mjtNum* bias,
@@ -218,18 +243,14 @@ static void wheel_rows(const mjModel* m, mjData* d, const mjtNum* prm, mjtNum* J
     const mjtNum* c = d->xpos + 3 * body;
     const mjtNum* R = d->xmat + 9 * body;
     mjtNum a[3] = {R[1], R[4], R[7]}; /* body y axis = axle */
-    mjtNum down[3] = {a[2] * a[0], a[2] * a[1], a[2] * a[2] - 1.0};
-    mjtNum norm = mju_norm3(down), u[3], p[3], omega[3], v[3], adot[3], ddot[3], udot[3];
+    mjtNum u[3], p[3], omega[3], v[3], adot[3], ddot[3], udot[3];
     mjtNum rel[3], wxr[3], pdot[3], slide[3], extra[3];
     mjtNum* Ji = J + 3 * i * nv;
+    mjtNum norm = bikesim_rim_point(d, body, radius, flat, p, u);
     flatness[i] = norm;
     if (norm < flat) { /* lying flat: no lowest rim point to roll on */
       height[i] = 0.0;
       continue;
-    }
-    for (int k = 0; k < 3; k++) {
-      u[k] = down[k] / norm;
-      p[k] = c[k] + radius * u[k];
     }
     mj_jac(m, d, Ji, jacr, p, body);
     mj_jacDot(m, d, jdot, jrdot, p, body);
