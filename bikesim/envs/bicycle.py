@@ -215,7 +215,7 @@ class BicycleEnv(gym.Env[FloatArray, NDArray[np.float32]]):
         )
         self._outcome = StepOutcome(
             self.task, self.target_speed, self.fall_lean, self.speed_tolerance,
-            [float(h) for h in self._action_high], self.observation_space.low, self.observation_space.high,
+            self._action_bounds[1], self.observation_space.low, self.observation_space.high,
             self.observation_rows,
         )  # fmt: skip
         """The step's outcome from the simulation's motion rows (:mod:`bikesim.envs.outcome`)."""

@@ -64,7 +64,7 @@ class StepOutcome:
         state = BicycleMotion(*row[:9])
         self.task.reset(rng, state)
         heading_error = self.task.heading_error(state)
-        return self._observation(state, heading_error, row), self._info(state, row, heading_error)
+        return np.array(self._entries(state, heading_error, row)), self._info(state, row, heading_error)
 
     def one(
         self, row: list[float], action: Sequence[float] | FloatArray
@@ -81,10 +81,7 @@ class StepOutcome:
             effort += q * q
         terms = task.reward_terms(state, effort)
         heading_error = task.heading_error(state)
-        distance = task.target_distance(state)
-        entries = list(bicycle_observation(state, self.target_speed, heading_error, distance))
-        if self.extra:
-            entries += [row[i] for i in self.extra]
+        entries = self._entries(state, heading_error, row)
         low, high = self._bounds
         outside = False
         for x, lo, hi in zip(entries, low, high, strict=True):
@@ -141,12 +138,16 @@ class StepOutcome:
             reward = reward + v
         return obs, reward, fallen, info
 
-    def _observation(self, s: BicycleMotion, heading_error: float, row: list[float]) -> FloatArray:
-        """The observation of a state (:meth:`first`; :meth:`one` builds it inline)."""
-        entries = bicycle_observation(s, self.target_speed, heading_error, self.task.target_distance(s))
-        return np.array([*entries, *(row[i] for i in self.extra)])
+    def _entries(self, s: BicycleMotion, heading_error: float, row: list[float]) -> list[float]:
+        """The observation's entries of a state: the bicycle's, then the row's :attr:`extra`."""
+        entries = list(bicycle_observation(s, self.target_speed, heading_error, self.task.target_distance(s)))
+        if self.extra:
+            entries += [row[i] for i in self.extra]
+        return entries
 
     def _info(self, s: BicycleMotion, row: list[float], heading_error: float) -> dict[str, Any]:
+        """A reset's info: the physical entries (:meth:`one` writes them with the reward terms
+        in one literal, on the step's hot path)."""
         rear, front = row[_SLIP], row[_SLIP + 1]
         return {
             "lean": s.lean, "steer": s.steer, "speed": s.speed, "heading_error": heading_error,

@@ -144,7 +144,10 @@ MOTION_SPEC = Layout(
         ("rear_frame", 1),  # the rear frame body
         ("rR", 1),  # the rear wheel radius [m]
         ("frame_contype", 1),  # the contype bit of the frame, fork and rider geoms
-        ("knife_edge", 1),  # where the "bikesim_knife_edge" numeric starts in numeric_data (-1: none)
+        ("wheels", 1),  # the wheels of the "bikesim_knife_edge" numeric (0 without one), at most 2
+        ("wheel_body", 2),  # their bodies
+        ("wheel_radius", 2),  # their radii [m]
+        ("flat", 1),  # the flatness below which a wheel lies flat (no slip)
         ("servo", 1),  # where the "bikesim_servo" numeric starts: the platform's (-1: no platform)
     ),
     "offsets in the motion's parameters",

@@ -21,6 +21,7 @@ from bikesim.model.bicycle import FRAME_CONTYPE
 from bikesim.sim.exact import KNIFE_EDGE_NUMERIC, SERVO_NUMERIC
 from bikesim.sim.layout import MOTION, MOTION_SPEC
 from bikesim.sim.native import native_motion
+from bikesim.sim.native.build import read_knife_edge_layout
 from bikesim.states import BicycleMotion
 
 FloatArray = NDArray[np.float64]
@@ -42,13 +43,20 @@ class NativeRows:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, rR: float, platform: bool) -> None:
         free = model.joint(names.FREE_JOINT).id
         steer, rear = model.joint(names.STEER).id, model.joint(names.REAR_WHEEL_JOINT).id
+        wheels: tuple[tuple[int, float], ...] = ()
+        flat = 0.0
+        if _numeric(model, KNIFE_EDGE_NUMERIC) >= 0:  # the wheels as the callback reads them
+            fields = read_knife_edge_layout(model.numeric(KNIFE_EDGE_NUMERIC).data)
+            wheels, flat = fields.wheels[:2], fields.flat  # the row has two slip slots
+        count, wheels = len(wheels), (*wheels, *[(-1, 0.0)] * (2 - len(wheels)))
         self.spec = np.array(
             MOTION_SPEC.pack({
                 "free_q": [model.jnt_qposadr[free]], "free_v": [model.jnt_dofadr[free]],
                 "steer_q": [model.jnt_qposadr[steer]], "steer_v": [model.jnt_dofadr[steer]],
                 "rear_v": [model.jnt_dofadr[rear]], "rear_frame": [model.body(names.REAR_FRAME).id],
                 "rR": [rR], "frame_contype": [FRAME_CONTYPE],
-                "knife_edge": [_numeric(model, KNIFE_EDGE_NUMERIC)],
+                "wheels": [count], "wheel_body": [body for body, _ in wheels],
+                "wheel_radius": [radius for _, radius in wheels], "flat": [flat],
                 "servo": [_numeric(model, SERVO_NUMERIC) if platform else -1],
             })
         )  # fmt: skip

@@ -171,6 +171,12 @@ class Simulation(Physics):
         if self._rows is None:
             return self.motion_row_python()
         self._rows.row(0, FORWARD if self._stale else 0)  # what it reads, not a whole forward
+        return self._native_row()
+
+    def _native_row(self) -> list[float]:
+        """The row ``motion.c`` last computed (the unmanned bicycle without its servo adds the
+        platform, which C cannot compute without the servo's realization)."""
+        assert self._rows is not None
         return self._rows.out.tolist()
 
     def motion_row_python(self) -> list[float]:
@@ -220,7 +226,7 @@ class Simulation(Physics):
             raise_if_diverged(self.data)
         if status:
             self._raise_native_status()
-        return self._rows.out.tolist()
+        return self._native_row()
 
     def wheels_engaged(self) -> tuple[bool, bool]:
         """Exact mode: whether the (rear, front) wheel's rolling constraints act (a wheel

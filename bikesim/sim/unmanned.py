@@ -184,15 +184,9 @@ class UnmannedSimulation(Simulation):
         platform's pose (raw efforts: the platform from :meth:`platform` in Python)."""
         return self.servo is not None and super().native_rows
 
-    def motion_row(self) -> list[float]:
-        row = super().motion_row()
+    def _native_row(self) -> list[float]:
+        row = super()._native_row()
         if self.servo is None:  # the C row has no platform without the servo's realization
-            row[MOTION.slice("platform")] = self._platform_row()
-        return row
-
-    def advance(self, nstep: int) -> list[float]:
-        row = super().advance(nstep)
-        if self.servo is None:
             row[MOTION.slice("platform")] = self._platform_row()
         return row
 

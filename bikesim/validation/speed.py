@@ -60,7 +60,7 @@ class StepTimes:
     cpu: float
     """CPU seconds per step (this process), resets included."""
     stepping: float
-    """Wall seconds per step, resets excluded (what :attr:`EnvSpeed.overhead` compares)."""
+    """Wall seconds per step, resets excluded (it sizes the raw measurement of the round)."""
 
 
 def env_step_seconds(env: Any, seconds: float, seed: int = 0) -> StepTimes:

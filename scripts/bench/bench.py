@@ -5,20 +5,20 @@ InvertedPendulum-v5, in one run — simulated seconds per wall second first.
 
 Every environment is made with ``gymnasium.make(id)`` (its defaults; the plain bicycle's
 former fast-mode default is added for comparison) and stepped with zero action, reset on
-termination or truncation, as a training loop does.  Each round measures every environment
-once in turn (interleaved); the tables give the median of the rounds with min–max.  Per
+termination or truncation, as a training loop does. Each round measures every environment
+once in turn (interleaved); the tables give the median of the rounds with min–max. Per
 environment: simulated seconds per wall second, env steps/s, raw ``mj_step`` steps/s of the
 same model and state, CPU seconds per simulated second, the env overhead (env step time,
-resets excluded, over frame skip × raw ``mj_step`` time, in alternating blocks), and — beside the speed — the
-accuracy at that setting: the lean error against the analytic reference (bikesim), none
-for gymnasium's (no reference).  Parallel rows (``mujoco.rollout`` on several threads, a
-gymnasium ``AsyncVectorEnv``) are measured only when at least two cores are idle; the idle
-cores are printed either way.  Then, around the step (:func:`around_the_step`, its own
-interleaved rounds): reset time against Hopper-v5's, memory per env, batched rollouts
-against the ``env.step`` loop with random and zero actions, the reference's state
-derivative evaluations per second, and (unless ``--no-compare``) the wall time of each
-``bikesim compare`` run and of the Fig. 4 ``simulate`` run on both sources.  Writes ``docs/benchmarks.md`` and
-``docs/results/bench.json``.
+resets excluded, over frame skip × raw ``mj_step`` time, in alternating blocks), and —
+beside the speed — the accuracy at that setting: the lean error against the analytic
+reference (bikesim), none for gymnasium's (no reference). Parallel rows (``mujoco.rollout``
+on several threads, a gymnasium ``AsyncVectorEnv``) are measured only when at least two
+cores are idle; the idle cores are printed either way. Then, around the step
+(:func:`around_the_step`, its own interleaved rounds): reset time against Hopper-v5's,
+memory per env, batched rollouts against the ``env.step`` loop with random and zero actions,
+the reference's state derivative evaluations per second, and (unless ``--no-compare``) the
+wall time of each ``bikesim compare`` run and of the Fig. 4 ``simulate`` run on both
+sources. Writes ``docs/benchmarks.md`` and ``docs/results/bench.json``.
 """
 
 from __future__ import annotations

@@ -39,22 +39,15 @@ int bikesim_platform(const mjData* d, const mjtNum* prm, mjtNum pose[6], mjtNum 
 #define MOTION_FORWARD 2 /* compute the state's positions, contacts and mass matrix first */
 #define MOTION_MAX_NV 64
 
-/* The slip of each wheel of the "bikesim_knife_edge" numeric (the exact mode; at numeric_data
- * + knife), into slip[2]. */
-static void wheel_slip(const mjModel* m, mjData* d, int knife, mjtNum slip[2]) {
+/* The slip of each wheel of the exact mode's rolling constraints (their bodies, radii and
+ * flatness threshold in prm, read from the "bikesim_knife_edge" numeric), into slip[2]. */
+static void wheel_slip(const mjModel* m, mjData* d, const mjtNum* prm, mjtNum slip[2]) {
   slip[0] = slip[1] = 0.0;
-  if (knife < 0 || m->nv > MOTION_MAX_NV) return;
-  const mjtNum* prm = m->numeric_data + knife;
-  int nwheel = (int)prm[0];
-  const mjtNum* cprm = prm + 3 + 2 * nwheel; /* the layout read as callback.c reads it */
-  int nconnect = (int)prm[2 + 2 * nwheel];
-  const mjtNum* lprm = cprm + 8 * nconnect + 1;
-  int nlimit = (int)cprm[8 * nconnect];
-  mjtNum flat = lprm[4 * nlimit];
-  mjtNum jacp[3 * MOTION_MAX_NV], jacr[3 * MOTION_MAX_NV], p[3], u[3], v[3];
-  for (int i = 0; i < nwheel && i < 2; i++) {
-    int body = (int)prm[2 + 2 * i];
-    if (bikesim_rim_point(d, body, prm[3 + 2 * i], flat, p, u) < flat) continue;
+  if (m->nv > MOTION_MAX_NV) return;
+  mjtNum flat = prm[MS_FLAT], jacp[3 * MOTION_MAX_NV], jacr[3 * MOTION_MAX_NV], p[3], u[3], v[3];
+  for (int i = 0; i < (int)prm[MS_WHEELS]; i++) {
+    int body = (int)prm[MS_WHEEL_BODY + i];
+    if (bikesim_rim_point(d, body, prm[MS_WHEEL_RADIUS + i], flat, p, u) < flat) continue;
     mj_jac(m, d, jacp, jacr, p, body);
     mju_mulMatVec(v, jacp, d->qvel, 3, m->nv);
     slip[i] = sqrt(v[0] * v[0] + v[1] * v[1]);
@@ -92,7 +85,7 @@ static void motion_row(const mjModel* m, mjData* d, const mjtNum* prm, mjtNum* o
   out[MO_X] = q[0];
   out[MO_Y] = 0.0 - q[1];
   out[MO_TIME] = d->time;
-  wheel_slip(m, d, (int)prm[MS_KNIFE_EDGE], out + MO_SLIP);
+  wheel_slip(m, d, prm, out + MO_SLIP);
   mj_energyPos(m, d);
   mj_energyVel(m, d);
   out[MO_ENERGY] = d->energy[0] + d->energy[1];
